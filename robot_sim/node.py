@@ -32,7 +32,6 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, LaserScan
 from tf2_msgs.msg import TFMessage
 
-from robot_sim import ros_qos
 from robot_sim.mission import start_pose
 from robot_sim.observations import Pose
 from robot_sim.perturbations import PerturbationError, apply_perturbation
@@ -52,6 +51,7 @@ from robot_sim.ros_conversions import (
 from robot_sim.ros_covariance import OdometryCovariance
 from robot_sim.ros_parameters import FULL_BATTERY, ParameterKind, ParameterSpec, parameter_problem, parameter_specs
 from robot_sim.simulation import Simulation
+from ros_interfaces import qos as ros_qos
 from world_description import MapError, load_map
 from world_description.power import load_power_figures
 from world_description.resources import default_map_path

@@ -94,7 +94,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from coadapt_msgs.msg import MarkerDetectionArray
-from robot_sim.ros_qos import clock_qos, sensor_data_qos
+from ros_interfaces.qos import clock_qos, sensor_data_qos
 rclpy.init()
 node = Node("bench_probe")
 counts = {"lidar": 0, "kinect": 0, "markers": 0}

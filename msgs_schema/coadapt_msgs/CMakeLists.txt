@@ -8,10 +8,22 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Perturbation.msg"
+  "msg/PerturbationEvent.msg"
   "msg/Collision.msg"
   "msg/MarkerDetection.msg"
   "msg/MarkerDetectionArray.msg"
+  "msg/Heartbeat.msg"
+  "msg/Edge.msg"
+  "msg/LightingStatus.msg"
+  "msg/Observation.msg"
+  "msg/Instruction.msg"
+  "msg/ExecutionStatus.msg"
+  "msg/MissionStatus.msg"
+  "msg/AdaptationEvent.msg"
   "srv/InjectPerturbation.srv"
+  "srv/PlanMission.srv"
+  "action/ExecuteInstructions.action"
+  "action/GoToWaypoint.action"
   DEPENDENCIES builtin_interfaces std_msgs
 )
 

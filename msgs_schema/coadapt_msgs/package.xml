@@ -3,7 +3,7 @@
 <package format="3">
   <name>coadapt_msgs</name>
   <version>0.1.0</version>
-  <description>CoAdapt's ROS 2 interfaces: perturbations, collisions and marker detections.</description>
+  <description>CoAdapt's ROS 2 interfaces: the simulator's readings and perturbations, heartbeats, observations, instruction graphs, plans and missions.</description>
   <maintainer email="coadapt@example.invalid">CoAdapt developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -12,6 +12,7 @@
 
   <depend>builtin_interfaces</depend>
   <depend>std_msgs</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 

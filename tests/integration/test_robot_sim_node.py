@@ -25,8 +25,8 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, LaserScan
 from tf2_msgs.msg import TFMessage
 
-from robot_sim import ros_qos
 from robot_sim.ros_conversions import time_ns
+from ros_interfaces import qos as ros_qos
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
 
 TIMEOUT_S = 30.0

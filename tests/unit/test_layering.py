@@ -9,7 +9,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 ROS_MODULES = ("rclpy", "rcl_interfaces", "rosgraph_msgs", "sensor_msgs", "geometry_msgs", "nav_msgs",
-               "builtin_interfaces", "std_msgs", "lifecycle_msgs", "coadapt_msgs", "tf2_msgs")
+               "builtin_interfaces", "std_msgs", "lifecycle_msgs", "coadapt_msgs", "tf2_msgs", "action_msgs",
+               "diagnostic_msgs", "unique_identifier_msgs")
 
 
 def imports_of(package: str) -> dict[str, set[str]]:
@@ -30,7 +31,9 @@ def imports_of(package: str) -> dict[str, set[str]]:
     [
         ("world_description", {"adaptation_manager", "robot_sim", "probes", "coadapt", "stormpy", "clingo"}),
         ("robot_sim", {"adaptation_manager", "probes", "coadapt", "stormpy", "clingo"}),
-        ("adaptation_manager", {"robot_sim", "coadapt", *ROS_MODULES}),
+        ("adaptation_manager", {"robot_sim", "coadapt", "probes"}),
+        ("probes", {"robot_sim", "adaptation_manager", "coadapt", "stormpy", "clingo"}),
+        ("ros_interfaces", {"world_description", "robot_sim", "adaptation_manager", "probes", "coadapt"}),
     ],
 )
 def test_lower_floors_do_not_import_upper_ones(package: str, forbidden: set[str]) -> None:
@@ -39,14 +42,21 @@ def test_lower_floors_do_not_import_upper_ones(package: str, forbidden: set[str]
     assert not offenders
 
 
-def test_only_the_node_and_its_adapters_in_robot_sim_import_ros() -> None:
-    """The node, its QoS profiles and its message conversions; the conversions import message
-    types only, and the node's parameter rules and odometry covariance are pure."""
-    imports = imports_of("robot_sim")
-    users = sorted(m for m, names in imports.items() if names & set(ROS_MODULES))
-    assert users == ["robot_sim/node.py", "robot_sim/ros_conversions.py", "robot_sim/ros_qos.py"]
-    assert sorted(m for m, names in imports.items() if "rclpy" in names) == ["robot_sim/node.py",
-                                                                             "robot_sim/ros_qos.py"]
+@pytest.mark.parametrize(
+    ("package", "ros_folders"),
+    [
+        # the simulator node, its message conversions, and the component nodes
+        ("robot_sim", ("robot_sim/node.py", "robot_sim/ros_conversions.py", "robot_sim/components/")),
+        # the manager, planner and executor nodes
+        ("adaptation_manager", ("adaptation_manager/nodes/",)),
+        ("probes", ("probes/nodes/",)),
+    ],
+)
+def test_only_thin_node_wrappers_import_ros(package: str, ros_folders: tuple[str, ...]) -> None:
+    """Pure logic (models, planning, physics, monitors, instruction graphs) runs without ROS;
+    only the thin node modules convert messages and call it."""
+    users = sorted(m for m, names in imports_of(package).items() if names & set(ROS_MODULES))
+    assert [m for m in users if not m.startswith(ros_folders)] == []
 
 
 def test_only_the_storm_adapter_imports_stormpy() -> None:

@@ -1,11 +1,14 @@
-"""The QoS profiles of the simulator's topics, by what the data is, so that every publisher and
-every subscriber (the node, its tests, later nodes) picks the same one by name.
+"""The QoS profiles of the project's topics, by what the data is, so that every publisher and
+every subscriber (simulator, components, probes, manager, their tests) picks the same one by name.
 
 - sensor data (scans, marker frames, ground truth): best effort, keep the last 5, volatile, as
   rclpy's qos_profile_sensor_data: a late reading is worth less than the next one;
 - state (odometry, battery): reliable, keep the last 10;
 - events (collisions): reliable, keep the last 100, so none is lost to a burst;
 - clock: reliable, keep the last 10 (rclpy's TimeSource subscribes best effort, which matches);
+- latched (building lights, execution and mission status): reliable, transient local, keep the
+  last 1, so a node that starts (or restarts) late still gets the current value;
+- heartbeats: best effort, keep the last 20 (a lost beat is replaced by the next one);
 - tf: as tf2_ros' broadcasters: /tf reliable, keep the last 100; /tf_static reliable,
   transient local, keep the last 1 (a late listener still gets the fixed frames).
 """
@@ -48,3 +51,12 @@ def tf_qos() -> QoSProfile:
 
 def tf_static_qos() -> QoSProfile:
     return _reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def latched_qos() -> QoSProfile:
+    return _reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def heartbeat_qos() -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20, reliability=ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.VOLATILE)

@@ -1,0 +1,1 @@
+"""One thin rclpy node per probe, and the process that hosts them."""

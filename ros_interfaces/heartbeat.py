@@ -1,0 +1,56 @@
+"""Heartbeats: every node of the stack says it is alive on `heartbeat` every 0.1 s of wall time.
+
+A SIGKILLed process sends nothing more, and DDS itself notices a dead participant only after its
+lease (20 s in Fast DDS), so liveness is judged from these beats: a monitor that hears nothing
+from a node for its timeout (1 s) declares it gone. The timer runs on the steady clock in its own
+callback group, so a paused simulation or a long callback elsewhere does not silence it. A clean
+stop sends a few beats with `dying` set, so the monitor can tell a stop from a crash.
+"""
+
+from __future__ import annotations
+
+import time
+import uuid
+from collections.abc import Callable
+
+from builtin_interfaces.msg import Time
+from coadapt_msgs.msg import Heartbeat
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from ros_interfaces.qos import heartbeat_qos
+
+HEARTBEAT_TOPIC = "heartbeat"
+HEARTBEAT_PERIOD_S = 0.1
+DEFAULT_TIMEOUT_S = 1.0  # a monitor declares a node gone after this long without a beat
+DYING_BEATS = 3
+
+
+def _wall_stamp() -> Time:
+    ns = time.time_ns()
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+class HeartbeatPublisher:
+    """Beats for `node`; `state` gives its lifecycle (id, label), or (0, "") for a plain node."""
+
+    def __init__(self, node: Node, state: Callable[[], tuple[int, str]] = lambda: (0, "")) -> None:
+        self._node = node
+        self._state = state
+        self.instance_id = uuid.uuid4().hex
+        self._publisher = node.create_publisher(Heartbeat, HEARTBEAT_TOPIC, heartbeat_qos())
+        self._timer = node.create_timer(HEARTBEAT_PERIOD_S, self.beat, MutuallyExclusiveCallbackGroup(),
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def beat(self, dying: bool = False) -> None:
+        state_id, label = self._state()
+        self._publisher.publish(Heartbeat(node=self._node.get_fully_qualified_name(), instance_id=self.instance_id,
+                                          state_id=state_id, state_label=label, dying=dying,
+                                          wall_stamp=_wall_stamp()))
+
+    def say_goodbye(self) -> None:
+        """Send the `dying` beats of a clean stop and stop beating."""
+        self._timer.cancel()
+        for _ in range(DYING_BEATS):
+            self.beat(dying=True)
