@@ -4,8 +4,8 @@
 - `ros_environment`: the variables every process of a test gets (domain, LOCALHOST discovery).
 - `ChildProcess` / `start_child`: a Python subprocess running `module:function(**kwargs)` in that
   environment, stopped with SIGINT, then SIGTERM, then SIGKILL.
-- `ShmTracker`: removes the `/dev/shm/fastrtps_*` files a test's processes left behind (a
-  SIGKILLed participant leaves them), and only those.
+- `ShmTracker` (coadapt.dds_shm, shared with the runner): removes the `/dev/shm/fastrtps_*`
+  files a test's processes left behind (a SIGKILLed participant leaves them), and only those.
 - `RosTest`: one test's domain, environment, children and shm tracker (the `ros` fixture).
 - `Spinner`: an executor spinning in a thread of the test process, shut down and joined cleanly.
 
@@ -26,9 +26,13 @@ import sys
 import threading
 import time
 import zlib
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from coadapt.dds_shm import SHM_DIR, ShmTracker, shm_in_use, shm_stem, shm_users
+
+__all__ = ["SHM_DIR", "ShmTracker", "shm_in_use", "shm_stem", "shm_users"]  # re-exported for the tests
 
 if TYPE_CHECKING:
     from rclpy.context import Context
@@ -44,9 +48,6 @@ DOMAIN_MAX = 101
 
 # What marks our subprocesses on their command line (so `ps aux | grep -i coadapt` finds them).
 CHILD_MARKER = "coadapt-test-child"
-
-SHM_DIR = Path("/dev/shm")
-_SHM_PREFIXES = ("fastrtps_", "sem.fastrtps_")
 
 
 def missing_ros() -> str | None:
@@ -199,101 +200,6 @@ def child_main(argv: list[str]) -> int:
     func: Callable[..., int | None] = getattr(importlib.import_module(module_name), func_name)
     rc = func(**spec["kwargs"])
     return int(rc or 0)
-
-
-# --- /dev/shm ----------------------------------------------------------------------------------
-
-def _shm_files() -> dict[str, int]:
-    """The fastrtps files in /dev/shm, by name, with their inode numbers."""
-    files: dict[str, int] = {}
-    with contextlib.suppress(FileNotFoundError):
-        for entry in os.scandir(SHM_DIR):
-            if entry.name.startswith(_SHM_PREFIXES):
-                with contextlib.suppress(FileNotFoundError):
-                    files[entry.name] = entry.inode()
-    return files
-
-
-def shm_in_use(pid: int | str) -> set[str]:
-    """The fastrtps shm files `pid` has mapped or open."""
-    found: set[str] = set()
-    prefix = str(SHM_DIR) + "/"
-    with contextlib.suppress(OSError):
-        for line in Path(f"/proc/{pid}/maps").read_text().splitlines():
-            _, sep, path = line.partition(prefix)
-            if sep:
-                found.add(path.split(" ")[0])
-    with contextlib.suppress(OSError):
-        for fd in Path(f"/proc/{pid}/fd").iterdir():
-            with contextlib.suppress(OSError):
-                target = os.readlink(fd)
-                if target.startswith(prefix):
-                    found.add(target[len(prefix):])
-    return {name for name in found if name.startswith(_SHM_PREFIXES)}
-
-
-def _pids() -> list[str]:
-    return [proc.name for proc in Path("/proc").iterdir() if proc.name.isdigit()]
-
-
-def _shm_in_use_by_anyone() -> set[str]:
-    found: set[str] = set()
-    for pid in _pids():
-        found |= shm_in_use(pid)
-    return found
-
-
-def shm_users(stems: Iterable[str]) -> dict[str, list[int]]:
-    """For each segment stem, the live processes that use it (stems no one uses are left out)."""
-    wanted = set(stems)
-    users: dict[str, list[int]] = {}
-    for pid in _pids():
-        for stem in {shm_stem(name) for name in shm_in_use(pid)} & wanted:
-            users.setdefault(stem, []).append(int(pid))
-    return users
-
-
-def shm_stem(name: str) -> str:
-    """The segment a Fast DDS shm file belongs to: 'fastrtps_port7000' for the segment itself,
-    its lock files ('…_el', '…_sl') and its named mutex ('sem.…_mutex', only briefly mapped)."""
-    stem = name.removeprefix("sem.")
-    for suffix in ("_mutex", "_el", "_sl"):
-        stem = stem.removesuffix(suffix)
-    return stem
-
-
-class ShmTracker:
-    """Fast DDS shared-memory files of one test: those that appeared during the test (new name or
-    new inode) and belong to a segment one of the test's processes used. `cleanup` removes them
-    unless some live process still uses that segment, so files of other tests, other xdist
-    workers or anybody else stay."""
-
-    def __init__(self) -> None:
-        self.before = _shm_files()
-        self.ours: set[str] = set()
-
-    def note(self, pids: Iterable[int]) -> None:
-        """Record the segments these live processes use (call before stopping them)."""
-        for pid in pids:
-            self.ours |= {shm_stem(name) for name in shm_in_use(pid)}
-
-    def cleanup(self) -> list[str]:
-        """Remove the test's leftover files; returns their names."""
-        # New: a name that was not there, or a file made anew under an old name (another
-        # process's segment that was removed and then created again by one of ours).
-        candidates = {name for name, inode in _shm_files().items()
-                      if self.before.get(name) != inode and shm_stem(name) in self.ours}
-        if not candidates:
-            return []
-        busy = {shm_stem(name) for name in _shm_in_use_by_anyone()}
-        removed = []
-        for name in sorted(candidates):
-            if shm_stem(name) in busy:
-                continue
-            with contextlib.suppress(FileNotFoundError):
-                (SHM_DIR / name).unlink()
-                removed.append(name)
-        return removed
 
 
 # --- one test's setting -------------------------------------------------------------------------
