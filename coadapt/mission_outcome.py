@@ -1,0 +1,252 @@
+"""What a run of the node stack did, from what the runner recorded: the perturbation schedule it
+works through, and the outcome it prints (reached or not, final position error, mission time,
+energy left, harmful collisions, every adaptation with its latencies).
+
+Pure (no rclpy): coadapt.mission_recorder converts messages into these records as they arrive.
+All times are simulated seconds (the /clock of the run) unless a name says wall.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from coadapt.perturbation_syntax import PerturbationSpec, ScheduledPerturbation
+
+# The robot counts as at its target when its true position is this close (metres): the CP3
+# harness's goal tolerance is of this order, and a localization error of a few decimetres must
+# not turn an arrival into a failure.
+REACH_TOLERANCE_M = 1.0
+TERMINAL_MISSION_STATES = ("reached", "failed")
+
+
+class PerturbationSchedule:
+    """The scheduled perturbations not yet published, earliest first."""
+
+    def __init__(self, perturbations: Iterable[ScheduledPerturbation]) -> None:
+        # stable: perturbations at the same T keep the order they were given in
+        self._pending = sorted(perturbations, key=lambda p: p.at_s)
+
+    def due(self, now_s: float) -> list[ScheduledPerturbation]:
+        """Those whose time has come at `now_s`, removed from the schedule, in order."""
+        count = 0
+        while count < len(self._pending) and self._pending[count].at_s <= now_s:
+            count += 1
+        due, self._pending = self._pending[:count], self._pending[count:]
+        return due
+
+    @property
+    def pending(self) -> tuple[ScheduledPerturbation, ...]:
+        return tuple(self._pending)
+
+
+@dataclass(frozen=True)
+class PoseSample:
+    t: float
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class CollisionRecord:
+    t: float
+    x: float
+    y: float
+    speed_mps: float
+    what: str
+    harmful: bool
+
+
+@dataclass(frozen=True)
+class PerturbationRecord:
+    """One PerturbationEvent: what became of a perturbation (t: when applied or rejected)."""
+
+    t: float
+    perturbation: PerturbationSpec
+    accepted: bool
+    message: str
+    handled_by: str
+
+
+@dataclass(frozen=True)
+class AdaptationRecord:
+    """One AdaptationEvent of the manager (t: the decision; observed_at: the trigger's
+    observation)."""
+
+    t: float
+    observed_at: float
+    trigger: str
+    detail: str
+    mode: str
+    old_configuration: str
+    new_configuration: str
+    old_path: tuple[str, ...]
+    new_path: tuple[str, ...]
+    plan_status: str
+    planning_time_s: float
+
+
+@dataclass(frozen=True)
+class MissionState:
+    """The latest mission/status (or, with --instructions, the executor's result)."""
+
+    t: float
+    state: str
+    message: str = ""
+
+
+@dataclass
+class RunRecord:
+    """Everything the runner recorded in one run."""
+
+    target: str
+    target_xy: tuple[float, float]
+    trajectory: list[PoseSample] = field(default_factory=list)
+    battery_mwh: float | None = None
+    collisions: list[CollisionRecord] = field(default_factory=list)
+    adaptations: list[AdaptationRecord] = field(default_factory=list)
+    perturbations: list[PerturbationRecord] = field(default_factory=list)
+    mission: MissionState | None = None
+    end_t: float = 0.0  # the sim time the run was stopped at
+    stop_reason: str = ""  # why the runner stopped: the mission ended, the time limit, ...
+    restarts: dict[str, int] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class AdaptationOutcome:
+    t: float
+    trigger: str
+    detail: str
+    mode: str
+    old_configuration: str
+    new_configuration: str
+    old_path: tuple[str, ...]
+    new_path: tuple[str, ...]
+    plan_status: str
+    planning_latency_s: float  # wall seconds the planner took
+    # observed_at - the time the perturbation behind it was applied; None when no perturbation
+    # preceded the observation (the initial plan, a failure of the robot's own making)
+    detection_latency_s: float | None
+    perturbation: str  # that perturbation, as the command language writes it ("" when none)
+    decision_latency_s: float  # t - observed_at: from the observation to the decision
+    x: float | None  # where the robot was when it adapted (true position), for the picture
+    y: float | None
+
+
+@dataclass(frozen=True)
+class Outcome:
+    reached: bool
+    mission_state: str  # the manager's last word: reached | failed | executing | ... | "" (none)
+    message: str
+    final_position_error_m: float | None
+    mission_time_s: float
+    energy_left_mwh: float | None
+    harmful_collisions: int
+    collisions: int
+    adaptations: tuple[AdaptationOutcome, ...]
+    perturbations: tuple[PerturbationRecord, ...]
+    stop_reason: str
+    restarts: dict[str, int]
+
+    def to_json(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["perturbations"] = [
+            {"t": p.t, "perturbation": p.perturbation.describe(), "kind": p.perturbation.kind,
+             "target": p.perturbation.target, "accepted": p.accepted, "message": p.message,
+             "handled_by": p.handled_by} for p in self.perturbations]
+        return data
+
+
+def mission_ended(state: MissionState | None) -> bool:
+    return state is not None and state.state in TERMINAL_MISSION_STATES
+
+
+def position_at(trajectory: Sequence[PoseSample], t: float) -> PoseSample | None:
+    """The last recorded pose at or before `t` (the first one when `t` precedes them all)."""
+    best: PoseSample | None = None
+    for sample in trajectory:
+        if sample.t > t and best is not None:
+            break
+        best = sample
+    return best
+
+
+def cause_of(adaptation: AdaptationRecord, perturbations: Sequence[PerturbationRecord]) -> PerturbationRecord | None:
+    """The perturbation an adaptation answers: the last accepted one applied at or before the
+    observation that triggered it."""
+    cause: PerturbationRecord | None = None
+    for record in perturbations:
+        if record.accepted and record.t <= adaptation.observed_at and (cause is None or record.t >= cause.t):
+            cause = record
+    return cause
+
+
+def summarize(record: RunRecord) -> Outcome:
+    """The outcome of a run."""
+    last = record.trajectory[-1] if record.trajectory else None
+    error = math.dist((last.x, last.y), record.target_xy) if last is not None else None
+    state = record.mission
+    declared = state is not None and state.state == "reached"
+    reached = declared and error is not None and error <= REACH_TOLERANCE_M
+    if declared and not reached:
+        message = (f"the manager declared the target reached, but the robot is {error:.2f} m from "
+                   f"{record.target}" if error is not None else "the manager declared the target reached, "
+                   "but no position was recorded")
+    else:
+        message = state.message if state is not None else ""
+    end = state.t if mission_ended(state) and state is not None else record.end_t
+    adaptations = []
+    for a in record.adaptations:
+        cause = cause_of(a, record.perturbations)
+        where = position_at(record.trajectory, a.t)
+        adaptations.append(AdaptationOutcome(
+            t=a.t, trigger=a.trigger, detail=a.detail, mode=a.mode, old_configuration=a.old_configuration,
+            new_configuration=a.new_configuration, old_path=a.old_path, new_path=a.new_path,
+            plan_status=a.plan_status, planning_latency_s=a.planning_time_s,
+            detection_latency_s=(a.observed_at - cause.t) if cause is not None else None,
+            perturbation=cause.perturbation.describe() if cause is not None else "",
+            decision_latency_s=a.t - a.observed_at,
+            x=where.x if where is not None else None, y=where.y if where is not None else None))
+    return Outcome(
+        reached=reached, mission_state=state.state if state is not None else "", message=message,
+        final_position_error_m=error, mission_time_s=end, energy_left_mwh=record.battery_mwh,
+        harmful_collisions=sum(1 for c in record.collisions if c.harmful), collisions=len(record.collisions),
+        adaptations=tuple(adaptations), perturbations=tuple(record.perturbations),
+        stop_reason=record.stop_reason, restarts=dict(record.restarts))
+
+
+def _path(path: Sequence[str]) -> str:
+    return " -> ".join(path) if path else "-"
+
+
+def describe(outcome: Outcome, target: str) -> str:
+    """The outcome as the lines `coadapt run` prints."""
+    error = f"{outcome.final_position_error_m:.2f} m" if outcome.final_position_error_m is not None else "unknown"
+    energy = f"{outcome.energy_left_mwh:.0f} mWh" if outcome.energy_left_mwh is not None else "unknown"
+    lines = [
+        f"{'REACHED' if outcome.reached else 'NOT REACHED'} {target}: final position error {error}, "
+        f"mission time {outcome.mission_time_s:.1f} s, energy left {energy}, "
+        f"harmful collisions {outcome.harmful_collisions} (of {outcome.collisions})",
+        f"stopped: {outcome.stop_reason}" + (f" ({outcome.message})" if outcome.message else ""),
+    ]
+    for p in outcome.perturbations:
+        verdict = "applied" if p.accepted else "REJECTED"
+        lines.append(f"perturbation t={p.t:.1f} s {p.perturbation.describe()}: {verdict} by {p.handled_by}"
+                     + (f" ({p.message})" if p.message else ""))
+    if not outcome.adaptations:
+        lines.append("adaptations: none")
+    for i, a in enumerate(outcome.adaptations, 1):
+        detection = f"{a.detection_latency_s:.2f} s after {a.perturbation}" if a.detection_latency_s is not None \
+            else "no perturbation before it"
+        lines.append(f"adaptation {i} t={a.t:.1f} s trigger {a.trigger}" + (f" ({a.detail})" if a.detail else "")
+                     + f", {a.mode}, plan {a.plan_status}")
+        lines.append(f"    configuration {a.old_configuration or '-'} -> {a.new_configuration or '-'}")
+        lines.append(f"    path {_path(a.old_path)}  =>  {_path(a.new_path)}")
+        lines.append(f"    detection {detection}; decision {a.decision_latency_s:.2f} s after the observation; "
+                     f"planning {a.planning_latency_s * 1000:.0f} ms")
+    for name, count in sorted(outcome.restarts.items()):
+        if count:
+            lines.append(f"restarted {name} {count} time{'s' if count != 1 else ''}")
+    return "\n".join(lines)

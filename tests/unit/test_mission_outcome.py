@@ -1,0 +1,113 @@
+"""The runner's pure parts: the perturbation schedule and the outcome of a run."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from coadapt.mission_outcome import (
+    REACH_TOLERANCE_M,
+    AdaptationRecord,
+    CollisionRecord,
+    MissionState,
+    PerturbationRecord,
+    PerturbationSchedule,
+    PoseSample,
+    RunRecord,
+    describe,
+    summarize,
+)
+from coadapt.perturbation_syntax import PerturbationSpec, parse_scheduled
+
+
+def test_the_schedule_gives_each_perturbation_once_when_its_time_comes() -> None:
+    schedule = PerturbationSchedule([parse_scheduled(t) for t in ("20 kill amcl", "5 battery 100", "5 kill mrpt")])
+    assert schedule.due(4.99) == []
+    assert [p.describe() for p in schedule.due(5.0)] == ["5 battery 100", "5 kill mrpt"]
+    assert schedule.due(19.0) == []
+    assert [p.describe() for p in schedule.due(100.0)] == ["20 kill amcl"]
+    assert schedule.due(1000.0) == [] and schedule.pending == ()
+
+
+def _adaptation(t: float, observed_at: float, trigger: str = "component_offline") -> AdaptationRecord:
+    return AdaptationRecord(t=t, observed_at=observed_at, trigger=trigger, detail="kinect offline", mode="coadapt",
+                            old_configuration="amcl-kinect-68", new_configuration="amcl-lidar-68",
+                            old_path=("w1", "w2", "w3"), new_path=("w2", "w9", "w3"), plan_status="ok",
+                            planning_time_s=0.4)
+
+
+def _record(**changes: object) -> RunRecord:
+    record = RunRecord(target="w3", target_xy=(10.0, 0.0),
+                       trajectory=[PoseSample(0.0, 0.0, 0.0), PoseSample(30.0, 5.0, 0.0), PoseSample(60.0, 9.7, 0.4)],
+                       battery_mwh=1234.5, mission=MissionState(58.0, "reached"), end_t=61.0,
+                       stop_reason="mission reached")
+    for key, value in changes.items():
+        setattr(record, key, value)
+    return record
+
+
+def test_a_mission_the_manager_reached_near_the_target_is_reached() -> None:
+    outcome = summarize(_record())
+    assert outcome.reached and outcome.mission_state == "reached"
+    assert outcome.final_position_error_m == pytest.approx(0.5)
+    assert outcome.mission_time_s == 58.0  # when the mission ended, not when the runner stopped
+    assert outcome.energy_left_mwh == 1234.5
+
+
+def test_reached_needs_the_robot_to_be_at_the_target() -> None:
+    far = [PoseSample(0.0, 0.0, 0.0), PoseSample(60.0, 10.0 - REACH_TOLERANCE_M - 0.5, 0.0)]
+    outcome = summarize(_record(trajectory=far))
+    assert not outcome.reached
+    assert "declared the target reached, but the robot is 1.50 m from w3" in outcome.message
+
+
+def test_a_run_stopped_by_the_time_limit_takes_its_end_as_mission_time() -> None:
+    outcome = summarize(_record(mission=MissionState(3.0, "executing"), end_t=300.0, stop_reason="time limit"))
+    assert not outcome.reached and outcome.mission_time_s == 300.0
+
+
+def test_harmful_collisions_are_counted_apart() -> None:
+    collisions = [CollisionRecord(1.0, 0, 0, 0.3, "wall", True), CollisionRecord(2.0, 0, 0, 0.1, "box", False)]
+    outcome = summarize(_record(collisions=collisions))
+    assert (outcome.harmful_collisions, outcome.collisions) == (1, 2)
+
+
+def test_detection_latency_is_from_the_perturbation_applied_before_the_observation() -> None:
+    perturbations = [
+        PerturbationRecord(10.0, PerturbationSpec("sensor_fail", "kinect"), True, "sensor kinect failed", "robot_sim"),
+        PerturbationRecord(11.0, PerturbationSpec("lights_off", "x|y"), False, "unknown edge", "robot_sim"),
+        PerturbationRecord(40.0, PerturbationSpec("node_kill", "amcl"), True, "killed", "runner"),
+    ]
+    adaptations = [_adaptation(2.0, 1.5, "initial"), _adaptation(12.6, 12.25), _adaptation(41.5, 41.0)]
+    outcome = summarize(_record(perturbations=perturbations, adaptations=adaptations))
+    first, second, third = outcome.adaptations
+    assert first.detection_latency_s is None and first.perturbation == ""
+    assert second.detection_latency_s == pytest.approx(2.25)  # the rejected one at 11 s does not count
+    assert second.perturbation == "sensor-fail kinect"
+    assert second.decision_latency_s == pytest.approx(0.35)
+    assert second.planning_latency_s == 0.4
+    assert third.detection_latency_s == pytest.approx(1.0) and third.perturbation == "kill amcl"
+    assert (second.x, second.y) == (0.0, 0.0)  # the last pose at or before 12.6 s
+    assert (third.x, third.y) == (5.0, 0.0)
+
+
+def test_the_outcome_is_json_and_text() -> None:
+    perturbations = [PerturbationRecord(10.0, PerturbationSpec("sensor_fail", "kinect"), True, "", "robot_sim")]
+    outcome = summarize(_record(perturbations=perturbations, adaptations=[_adaptation(12.6, 12.25)],
+                                restarts={"executor": 1}))
+    data = json.loads(json.dumps(outcome.to_json()))
+    assert data["reached"] is True
+    assert data["adaptations"][0]["new_path"] == ["w2", "w9", "w3"]
+    assert data["perturbations"][0]["perturbation"] == "sensor-fail kinect"
+    text = describe(outcome, "w3")
+    assert text.splitlines()[0].startswith("REACHED w3: final position error 0.50 m, mission time 58.0 s")
+    assert "configuration amcl-kinect-68 -> amcl-lidar-68" in text
+    assert "detection 2.25 s after sensor-fail kinect" in text
+    assert "restarted executor 1 time" in text
+
+
+def test_a_run_without_any_record_is_not_reached() -> None:
+    outcome = summarize(RunRecord(target="w3", target_xy=(0.0, 0.0), end_t=5.0, stop_reason="interrupted"))
+    assert not outcome.reached and outcome.final_position_error_m is None and outcome.energy_left_mwh is None
+    assert "NOT REACHED w3: final position error unknown" in describe(outcome, "w3")
