@@ -1,6 +1,7 @@
 """The `coadapt` command line. Exit 0 with a result, 1 when no legal plan exists, 2 on bad input
 (one line naming the problem), 3 when planning ran out of its --timeout budget, 4 on an
-internal error, 130 when interrupted."""
+internal error, 130 when interrupted. `run`: 0 when the robot reached its target, 1 when not,
+4 when the node stack could not run. `perturb`: 0 accepted, 1 rejected, 3 nobody answered."""
 
 from __future__ import annotations
 
@@ -28,6 +29,7 @@ try:  # Storm, clingo and networkx take ~0.3 s to import: a Ctrl-C then is no tr
     from adaptation_manager.planning.configuration_synthesis import synthesize
     from adaptation_manager.planning.plan import MODES, Plan
     from adaptation_manager.planning.planner import Planner, PlanRequest
+    from coadapt.perturbation_syntax import PerturbationSyntaxError
     from coadapt.prism_export import export_prism
     from coadapt.scenario import Scenario, load_scenario
     from world_description import MapError, WorldMap, load_map
@@ -45,10 +47,13 @@ Result = TypeVar("Result")
 EXIT_OK, EXIT_NO_SOLUTION, EXIT_INVALID, EXIT_BUDGET, EXIT_INTERNAL = 0, 1, 2, 3, 4
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a program stopped by Ctrl-C
 EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: the reader of stdout went away
-INPUT_ERRORS = (InvalidInputError, MapError, InputFileError, OutputPathError)
+INPUT_ERRORS = (InvalidInputError, MapError, InputFileError, OutputPathError, PerturbationSyntaxError)
 MAX_PATHS = 1000
 MAX_MISSIONS = 10_000
 MAX_SEED = 2**32 - 1
+MAX_RTF = 1000.0  # the simulator's limit (robot_sim.ros_parameters.MAX_REAL_TIME_FACTOR)
+MAX_SIM_SEED = 2**31 - 1  # the simulator's seed parameter is a ROS integer within this
+DEFAULT_TIME_LIMIT_S = 900.0
 MAX_MESSAGE_CHARS = 500  # values are quoted short where raised; this bounds whatever slips through
 
 
@@ -153,6 +158,35 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="plan a mission, perturb it, re-plan (co-adaptation vs baseline)")
     demo.add_argument("--scenario", type=Path, help="scenario file (default: config/scenarios/kinect_failure.json)")
 
+    run = sub.add_parser("run", help="run a mission on the whole node stack (simulator, components, manager)")
+    run.add_argument("--scenario", type=Path, help="scenario file (command-line options override it)")
+    run.add_argument("--map", type=Path, help="map file; default: the scenario's, else the shipped building")
+    run.add_argument("--start", type=name, help="waypoint the robot starts at")
+    run.add_argument("--target", type=name, help="waypoint to reach")
+    run.add_argument("--config", type=name, help="start configuration, e.g. amcl-kinect-35 (default: the style's)")
+    run.add_argument("--preference", type=name, help="timeliness | efficiency | safety")
+    run.add_argument("--adaptation", choices=("none", "arch-only", "coadapt"),
+                     help="what the manager may change when a perturbation strikes (default coadapt)")
+    run.add_argument("--perturb", action="append", default=[], metavar='"T KIND ARGS"',
+                     help="perturbation at simulated time T, e.g. \"30 sensor-fail kinect\" (repeatable)")
+    run.add_argument("--instructions", type=Path, metavar="FILE",
+                     help="run this instruction graph (CP3 .ig text or JSON vertices) instead of planning")
+    run.add_argument("--rtf", type=finite_float, default=10.0, metavar="X",
+                     help="simulated seconds per wall second (default 10)")
+    run.add_argument("--seed", type=int_between(0, MAX_SIM_SEED), default=0)
+    run.add_argument("--domain-id", type=integer, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 0)")
+    run.add_argument("--time-limit", type=finite_float, default=DEFAULT_TIME_LIMIT_S, metavar="S",
+                     help=f"stop after S simulated seconds (default {DEFAULT_TIME_LIMIT_S:g})")
+    run.add_argument("--out", type=Path, metavar="DIR",
+                     help="where the summary, trajectory PNG and logs go (default: ./coadapt-run-<time>)")
+    run.add_argument("--json", action="store_true", help="print the outcome as one JSON object")
+
+    perturb = sub.add_parser("perturb", help="inject one perturbation into a running `coadapt run`")
+    perturb.add_argument("words", nargs="+", metavar="KIND ARGS",
+                         help="lights-off A B | lights-on A B | sensor-fail lidar|kinect|camera | kill NODE | "
+                              "obstacle A B | obstacle X Y | battery MWH")
+    perturb.add_argument("--domain-id", type=integer, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 0)")
+
     bench = sub.add_parser("bench", help="benchmark the planner (see scripts/bench_planner.py)")
     bench.add_argument("--missions", type=int_between(1, MAX_MISSIONS), default=30)
     bench.add_argument("--paths", type=int_between(1, MAX_PATHS), default=10)
@@ -208,6 +242,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.command == "demo":
         from coadapt.demo import run_demo
         return run_demo(args.scenario)
+    if args.command == "run":
+        return _run_stack(args)
+    if args.command == "perturb":
+        return _perturb(args)
     from coadapt.bench import run_benchmark
     return run_benchmark(args.missions, args.paths, args.seed, args.monolithic, args.json)
 
@@ -366,6 +404,55 @@ def _plan(args: argparse.Namespace) -> int:
     data["map"] = world.name
     _emit(json.dumps(data, indent=1) if args.json else _describe(plan, data, scenario))
     return EXIT_OK if plan.status == "ok" else EXIT_NO_SOLUTION
+
+
+def _run_stack(args: argparse.Namespace) -> int:
+    """`coadapt run`: every input checked (and the output folder probed) before any process starts."""
+    from coadapt import run_setup
+    from coadapt.graph_spec import StackSettings
+    from coadapt.run import RunAborted, RunRequest, default_out_dir, run_mission
+
+    if not 0 < args.rtf <= MAX_RTF:
+        raise InvalidInputError(f"--rtf: must be within 0..{MAX_RTF:g} (exclusive of 0), got {args.rtf:g}")
+    if args.time_limit <= 0:
+        raise InvalidInputError(f"--time-limit: must be positive, got {args.time_limit:g}")
+    if args.instructions is not None and args.adaptation is not None:
+        raise InvalidInputError("--adaptation: not used with --instructions (the given graph runs, nothing is planned)")
+    domain = run_setup.domain_id(args.domain_id)
+    out = args.out if args.out is not None else default_out_dir()
+    check_output_dir(out, "--out")
+    scenario = load_scenario(args.scenario) if args.scenario else Scenario()
+    style = load_style()
+    map_path = Path(args.map or scenario.map or default_map_path()).resolve()
+    world = _load_world(map_path, style)
+    mission = run_setup.mission(args.start, args.target, args.config, args.preference, scenario, world,
+                                synthesize(style), style)
+    perturbations = run_setup.schedule(args.perturb, scenario, style, world)
+    instructions = (run_setup.read_instructions(args.instructions, mission.configuration, style)
+                    if args.instructions is not None else None)
+    settings = StackSettings(
+        map_path=str(map_path), start=mission.start, target=mission.target,
+        configuration=mission.configuration.id, preference=mission.preference,
+        adaptation=args.adaptation or "coadapt", seed=args.seed, real_time_factor=args.rtf,
+        initial_pose=run_setup.start_pose(world, mission.start), battery_mwh=scenario.battery_mwh,
+        managing=instructions is None)
+    request = RunRequest(settings=settings, world=world, perturbations=perturbations, domain_id=domain, out_dir=out,
+                         time_limit_s=args.time_limit, instructions=instructions, as_json=args.json,
+                         title=scenario.name)
+    try:
+        return run_mission(request)
+    except RunAborted as exc:
+        _say(f"coadapt run: error: {shorten(str(exc))}")
+        return EXIT_INTERNAL
+
+
+def _perturb(args: argparse.Namespace) -> int:
+    from coadapt.perturb_command import publish_perturbation
+    from coadapt.perturbation_syntax import parse_perturbation
+    from coadapt.run_setup import domain_id
+
+    spec = parse_perturbation(args.words)
+    return publish_perturbation(spec, domain_id(args.domain_id))
 
 
 def _export_prism(plan: Plan, directory: Path) -> None:

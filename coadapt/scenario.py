@@ -1,5 +1,6 @@
-"""Scenario files: a mission (start, target, configuration, preference, battery) and the
-perturbations in force (offline components, dark edges, lights off, obstacles)."""
+"""Scenario files: a mission (start, target, configuration, preference, battery), the
+perturbations in force (offline components, dark edges, lights off, obstacles) and, for
+`coadapt run`, perturbations scheduled in simulated time ("T KIND ARGS", as --perturb)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,12 @@ from typing import Any
 
 from adaptation_manager.errors import InvalidInputError
 from adaptation_manager.knowledge.config_files import read_json_object
+from coadapt.perturbation_syntax import PerturbationSyntaxError, ScheduledPerturbation, parse_scheduled
 from world_description.input_files import quoted
 from world_description.resources import config_dir
 
 FIELDS = {"name", "description", "map", "start", "target", "configuration", "preference",
-          "battery_mwh", "offline", "dark", "lights_off", "obstacles", "current_path"}
+          "battery_mwh", "offline", "dark", "lights_off", "obstacles", "current_path", "perturbations"}
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,7 @@ class Scenario:
     lights_off: tuple[str, ...] = ()
     obstacles: tuple[tuple[str, str], ...] = ()
     current_path: tuple[str, ...] = field(default_factory=tuple)
+    perturbations: tuple[ScheduledPerturbation, ...] = ()
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -66,6 +69,15 @@ def load_scenario(path: str | Path) -> Scenario:
                 f"{path}: {name}: must be a list of [waypoint, waypoint] pairs, got {quoted(value)}")
         return tuple((a, b) for a, b in value)
 
+    def scheduled() -> tuple[ScheduledPerturbation, ...]:
+        found = []
+        for i, text in enumerate(strings("perturbations", unique=False)):
+            try:
+                found.append(parse_scheduled(text))
+            except PerturbationSyntaxError as exc:
+                raise InvalidInputError(f"{path}: perturbations[{i}]: {exc}") from None
+        return tuple(found)
+
     battery: Any = data.get("battery_mwh")
     if battery is not None and (isinstance(battery, bool) or not isinstance(battery, (int, float))):
         raise InvalidInputError(f"{path}: battery_mwh: must be a number, got {quoted(battery)}")
@@ -88,4 +100,5 @@ def load_scenario(path: str | Path) -> Scenario:
         lights_off=strings("lights_off"),
         obstacles=pairs("obstacles"),
         current_path=strings("current_path", unique=False),
+        perturbations=scheduled(),
     )

@@ -1,0 +1,265 @@
+"""The runner's own node, `mission_runner`: it records the run, publishes the scheduled
+perturbations when simulated time reaches them, and performs `node_kill` (whoever asked for it:
+the schedule or `coadapt perturb`), answering it on `perturbation_events` as the runner.
+
+A thin wrapper: callbacks convert messages into coadapt.mission_outcome records (under a lock,
+as the runner's main thread reads them) and the schedule decides what is due. The node spins in
+a thread of the runner process (`RecorderThread`), in its own rclpy context without rclpy's
+signal handlers, so Ctrl-C stays the runner's, and is shut down and joined before rclpy.
+
+Subscribes /clock, `ground_truth/pose`, `battery_state`, `collisions`, `adaptations`,
+`mission/status` (latched), `perturbation_events`, `perturbation`; publishes `perturbation`,
+`perturbation_events`; with an instruction graph to run, it is the `execute_instructions` client.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import threading
+from collections.abc import Callable, Sequence
+
+import rclpy
+from builtin_interfaces.msg import Time
+from coadapt_msgs.action import ExecuteInstructions
+from coadapt_msgs.msg import AdaptationEvent, Collision, Instruction, MissionStatus, Perturbation, PerturbationEvent
+from geometry_msgs.msg import PoseStamped
+from rclpy.action import ActionClient
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
+from rclpy.context import Context
+from rclpy.executors import ExternalShutdownException, ShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import BatteryState
+
+from coadapt.graph_spec import RUNNER_NODE
+from coadapt.mission_outcome import (
+    AdaptationRecord,
+    CollisionRecord,
+    MissionState,
+    PerturbationRecord,
+    PerturbationSchedule,
+    PoseSample,
+    RunRecord,
+)
+from coadapt.perturbation_syntax import PerturbationSpec
+from coadapt.run_setup import InstructionPlan
+from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V
+from ros_interfaces import qos
+
+TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
+HANDLED_BY = "runner"
+SERVER_CHECK_PERIOD_S = 0.5  # wall
+
+
+def seconds(stamp: Time) -> float:
+    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
+
+
+def stamp_of(t: float) -> Time:
+    ns = max(0, round(t * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def perturbation_message(spec: PerturbationSpec, t: float) -> Perturbation:
+    msg = Perturbation(kind=spec.kind, target=spec.target, x=float(spec.x), y=float(spec.y), value=float(spec.value))
+    msg.header.stamp = stamp_of(t)
+    msg.header.frame_id = "map"
+    return msg
+
+
+def spec_of(msg: Perturbation) -> PerturbationSpec:
+    return PerturbationSpec(msg.kind, msg.target, msg.x, msg.y, msg.value)
+
+
+def instruction_messages(steps: Sequence[tuple[str, tuple[str, ...]]]) -> list[Instruction]:
+    """A straight-line graph: vertex i does step i, then i+1; the last one is End."""
+    vertices = [Instruction(id=i, action=action, args=list(args), next=i + 1)
+                for i, (action, args) in enumerate(steps, start=1)]
+    vertices.append(Instruction(id=len(steps) + 1, action="End", args=[], next=0))
+    return vertices
+
+
+class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
+    """Records into `record` (guarded by `lock`); `kill(node)` performs a node_kill and says
+    (accepted, message)."""
+
+    def __init__(self, context: Context, record: RunRecord, lock: threading.Lock, schedule: PerturbationSchedule,
+                 kill: Callable[[str], tuple[bool, str]], instructions: InstructionPlan | None = None) -> None:
+        super().__init__(RUNNER_NODE, context=context)
+        self.record, self.lock, self.schedule, self.kill = record, lock, schedule, kill
+        self.now_s = 0.0
+        self.clock_seen = threading.Event()
+        self._last_pose_t = -math.inf
+        self.perturbation_pub = self.create_publisher(Perturbation, "perturbation", qos.command_qos())
+        self.event_pub = self.create_publisher(PerturbationEvent, "perturbation_events", qos.event_qos())
+        self.create_subscription(Clock, "/clock", self._on_clock, qos.clock_qos())
+        self.create_subscription(PoseStamped, "ground_truth/pose", self._on_pose, qos.sensor_data_qos())
+        self.create_subscription(BatteryState, "battery_state", self._on_battery, qos.state_qos())
+        self.create_subscription(Collision, "collisions", self._on_collision, qos.event_qos())
+        self.create_subscription(AdaptationEvent, "adaptations", self._on_adaptation, qos.event_qos())
+        self.create_subscription(MissionStatus, "mission/status", self._on_mission, qos.latched_qos())
+        self.create_subscription(PerturbationEvent, "perturbation_events", self._on_event, qos.event_qos())
+        self.create_subscription(Perturbation, "perturbation", self._on_perturbation, qos.command_qos())
+        self.instructions = instructions
+        self._goals_sent = 0
+        if instructions is not None:
+            self.executor_client = ActionClient(self, ExecuteInstructions, "execute_instructions")
+            self._server_timer = self.create_timer(SERVER_CHECK_PERIOD_S, self._send_when_ready,
+                                                   clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    # ---- time and the schedule ----------------------------------------------------------------
+
+    def _on_clock(self, msg: Clock) -> None:
+        self.now_s = seconds(msg.clock)
+        with self.lock:
+            self.record.end_t = max(self.record.end_t, self.now_s)
+        self.clock_seen.set()
+        for due in self.schedule.due(self.now_s):
+            self.get_logger().info(f"t={self.now_s:.2f} s: publishing scheduled perturbation {due.describe()}")
+            self.perturbation_pub.publish(perturbation_message(due.perturbation, self.now_s))
+
+    def publish_now(self, spec: PerturbationSpec) -> None:
+        self.perturbation_pub.publish(perturbation_message(spec, self.now_s))
+
+    # ---- recording ------------------------------------------------------------------------------
+
+    def _on_pose(self, msg: PoseStamped) -> None:
+        t = seconds(msg.header.stamp)
+        if t - self._last_pose_t >= TRAJECTORY_PERIOD_S:
+            self._last_pose_t = t
+            with self.lock:
+                self.record.trajectory.append(PoseSample(t, msg.pose.position.x, msg.pose.position.y))
+
+    def _on_battery(self, msg: BatteryState) -> None:
+        if math.isfinite(msg.charge):
+            with self.lock:
+                self.record.battery_mwh = msg.charge * NOMINAL_VOLTAGE_V * 1000.0
+
+    def _on_collision(self, msg: Collision) -> None:
+        with self.lock:
+            self.record.collisions.append(CollisionRecord(seconds(msg.header.stamp), msg.x, msg.y, msg.speed_mps,
+                                                          msg.what, msg.harmful))
+
+    def _on_adaptation(self, msg: AdaptationEvent) -> None:
+        record = AdaptationRecord(
+            t=seconds(msg.header.stamp), observed_at=seconds(msg.observed_at), trigger=msg.trigger,
+            detail=msg.detail, mode=msg.mode, old_configuration=msg.old_configuration,
+            new_configuration=msg.new_configuration, old_path=tuple(msg.old_path), new_path=tuple(msg.new_path),
+            plan_status=msg.plan_status, planning_time_s=msg.planning_time_s)
+        self.get_logger().info(f"adaptation at t={record.t:.2f} s: {record.trigger} -> {record.new_configuration}")
+        with self.lock:
+            self.record.adaptations.append(record)
+
+    def _on_mission(self, msg: MissionStatus) -> None:
+        with self.lock:
+            self.record.mission = MissionState(seconds(msg.header.stamp), msg.state, msg.message)
+
+    def _on_event(self, msg: PerturbationEvent) -> None:
+        record = PerturbationRecord(seconds(msg.header.stamp), spec_of(msg.perturbation), msg.accepted, msg.message,
+                                    msg.handled_by)
+        with self.lock:
+            self.record.perturbations.append(record)
+
+    # ---- node_kill --------------------------------------------------------------------------------
+
+    def _on_perturbation(self, msg: Perturbation) -> None:
+        if msg.kind != Perturbation.NODE_KILL:
+            return  # the simulator's
+        accepted, message = self.kill(msg.target)
+        log = self.get_logger().info if accepted else self.get_logger().warning
+        log(f"node_kill {msg.target!r}: {message}")
+        event = PerturbationEvent(perturbation=msg, accepted=accepted, message=message, handled_by=HANDLED_BY)
+        event.header.stamp = stamp_of(self.now_s)
+        self.event_pub.publish(event)
+
+    # ---- a given instruction graph (--instructions) ---------------------------------------------
+
+    def _send_when_ready(self) -> None:
+        if not self.clock_seen.is_set() or not self.executor_client.server_is_ready():
+            return
+        self._server_timer.cancel()
+        self._send_next()
+
+    def _send_next(self) -> None:
+        plan = self.instructions
+        assert plan is not None
+        goal = ExecuteInstructions.Goal()
+        if self._goals_sent == 0 and plan.bring_up:
+            goal.plan_id = "bring-up"
+            goal.instructions = instruction_messages(plan.bring_up)
+        else:
+            goal.plan_id = "instructions"
+            goal.cp3_text = plan.cp3_text
+            goal.instructions = [Instruction(id=i, action=a, args=list(args), next=n)
+                                 for i, a, args, n in plan.vertices]
+        self._goals_sent += 1
+        self.get_logger().info(f"sending instruction graph {goal.plan_id!r} to the executor")
+        future = self.executor_client.send_goal_async(goal)
+        future.add_done_callback(lambda f, plan_id=goal.plan_id: self._on_goal_response(f, plan_id))
+
+    def _on_goal_response(self, future: Future, plan_id: str) -> None:
+        handle = future.result()
+        if handle is None or not handle.accepted:
+            self._finish(False, f"the executor refused instruction graph {plan_id!r}")
+            return
+        handle.get_result_async().add_done_callback(lambda f: self._on_result(f, plan_id))
+
+    def _on_result(self, future: Future, plan_id: str) -> None:
+        response = future.result()
+        result = response.result if response is not None else None
+        if result is None or not result.success:
+            outcome = result.outcome if result is not None else "no result"
+            message = result.message if result is not None else ""
+            self._finish(False, f"instruction graph {plan_id!r} {outcome}: {message}".rstrip(": "))
+            return
+        if plan_id == "bring-up":
+            self._send_next()
+        else:
+            self._finish(True, f"instruction graph {plan_id!r} succeeded")
+
+    def _finish(self, success: bool, message: str) -> None:
+        self.get_logger().info(message)
+        with self.lock:
+            self.record.mission = MissionState(self.now_s, "reached" if success else "failed", message)
+
+
+class RecorderThread:
+    """rclpy for the runner: its own context in `domain_id`, the recorder node spinning in a
+    thread; `close()` stops the spin, joins the thread, destroys the node and shuts rclpy down
+    (a thread still spinning at interpreter exit would abort the process)."""
+
+    def __init__(self, domain_id: int, make: Callable[[Context], MissionRecorder]) -> None:
+        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.node = make(self.context)
+        self.executor.add_node(self.node)
+        self._stop = threading.Event()
+        self.error: BaseException | None = None
+        self._thread = threading.Thread(target=self._spin, name="mission-runner-spin", daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        try:
+            while not self._stop.is_set() and self.context.ok():
+                self.executor.spin_once(timeout_sec=0.1)
+        except (ExternalShutdownException, ShutdownException):
+            pass
+        except BaseException as exc:  # reported by close()
+            self.error = exc
+
+    def close(self) -> None:
+        self._stop.set()
+        with contextlib.suppress(Exception):
+            self.executor.wake()
+        self._thread.join(timeout=10.0)
+        self.executor.shutdown(timeout_sec=5.0)
+        with contextlib.suppress(Exception):
+            self.node.destroy_node()
+        self.context.try_shutdown()

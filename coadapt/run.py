@@ -1,0 +1,177 @@
+"""`coadapt run`: start the whole node stack as processes, run the mission, inject the scheduled
+perturbations, stop everything cleanly and report the outcome (text or JSON, a summary file and a
+trajectory PNG in --out).
+
+The main thread only waits and decides when the run is over (the mission reached or failed, the
+time limit in simulated seconds, the simulator gone, a managing process past its restarts); the
+supervisor thread watches the processes and the recorder thread spins the `mission_runner` node.
+However the run ends (Ctrl-C, an error), the recorder is closed and every process stopped in
+reverse order, and the DDS shared-memory files they left are removed.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import signal
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
+from typing import TYPE_CHECKING
+
+from coadapt.graph_spec import RESTARTABLE, SIMULATOR, StackSettings, stack_processes
+from coadapt.mission_outcome import Outcome, PerturbationSchedule, RunRecord, describe, mission_ended, summarize
+from coadapt.perturbation_syntax import ScheduledPerturbation
+from coadapt.run_setup import InstructionPlan
+from coadapt.supervisor import ExitReport, Supervisor, read_log, supervised_environment
+from world_description import WorldMap
+
+if TYPE_CHECKING:
+    from coadapt.mission_recorder import RecorderThread
+
+WAIT_PERIOD_S = 0.1
+CLOCK_TIMEOUT_S = 60.0  # wall: the simulator's /clock must reach the runner within this
+EXIT_REACHED, EXIT_NOT_REACHED = 0, 1
+
+
+class RunAborted(RuntimeError):
+    """The stack could not run (a process failed at start, no simulated time): one line."""
+
+
+def default_out_dir(now: datetime.datetime | None = None) -> Path:
+    stamp = (now or datetime.datetime.now(datetime.UTC)).strftime("%Y%m%d-%H%M%S")
+    return Path(f"coadapt-run-{stamp}")
+
+
+@dataclass
+class RunRequest:
+    settings: StackSettings
+    world: WorldMap
+    perturbations: list[ScheduledPerturbation]
+    domain_id: int
+    out_dir: Path
+    time_limit_s: float
+    instructions: InstructionPlan | None = None
+    as_json: bool = False
+    title: str = ""
+    exits: list[ExitReport] = field(default_factory=list)
+
+
+def _terminate_as_interrupt(_signum: int, _frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def run_mission(request: RunRequest) -> int:
+    """Run it; the exit status (0 reached, 1 not reached). RunAborted when the stack could not
+    run; KeyboardInterrupt (Ctrl-C, or SIGTERM, treated alike) after everything was stopped."""
+    from coadapt.mission_recorder import MissionRecorder, RecorderThread
+
+    settings = request.settings
+    target_xy = request.world.waypoints[settings.target].position
+    record = RunRecord(target=settings.target, target_xy=(target_xy.x, target_xy.y))
+    lock = threading.Lock()
+    processes = stack_processes(settings)
+    simulator_gone: list[ExitReport] = []
+    given_up: list[ExitReport] = []
+
+    def on_exit(report: ExitReport) -> None:
+        request.exits.append(report)
+        if report.name == SIMULATOR:
+            simulator_gone.append(report)
+        elif report.name in RESTARTABLE and report.restart_in_s is None and not report.killed:
+            given_up.append(report)
+
+    supervisor = Supervisor(request.out_dir / "logs", supervised_environment(request.domain_id), on_exit=on_exit)
+
+    def kill(node: str) -> tuple[bool, str]:
+        if node not in supervisor.names():
+            return False, f"no process runs node {node!r} (known: {', '.join(supervisor.names())})"
+        if not supervisor.kill(node):
+            return False, f"{node} is not running"
+        return True, f"{node} killed (SIGKILL)"
+
+    previous_term = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+    recorder: RecorderThread | None = None
+    try:
+        supervisor.start_all(processes)
+        supervisor.start_monitor()
+        recorder = RecorderThread(request.domain_id, lambda context: MissionRecorder(
+            context, record, lock, PerturbationSchedule(request.perturbations), kill, request.instructions))
+        record.stop_reason = _wait_for_the_end(request, record, lock, recorder, simulator_gone, given_up, supervisor)
+    finally:
+        try:
+            if recorder is not None:
+                recorder.close()
+        finally:
+            supervisor.stop_all()
+            signal.signal(signal.SIGTERM, previous_term)
+    record.restarts = {name: supervisor.restarts(name) for name in supervisor.names() if name in RESTARTABLE}
+    outcome = summarize(record)
+    _write_results(request, record, outcome)
+    if request.as_json:
+        print(json.dumps(_summary(request, outcome), indent=1), flush=True)
+    else:
+        print(describe(outcome, settings.target), flush=True)
+        print(f"results: {request.out_dir / 'summary.json'}, {request.out_dir / 'trajectory.png'}", flush=True)
+    return EXIT_REACHED if outcome.reached else EXIT_NOT_REACHED
+
+
+def _wait_for_the_end(request: RunRequest, record: RunRecord, lock: threading.Lock, recorder: RecorderThread,
+                      simulator_gone: list[ExitReport], given_up: list[ExitReport], supervisor: Supervisor) -> str:
+    """Wait until the run is over; why it is."""
+    began = time.monotonic()
+    while True:
+        if simulator_gone:
+            report = simulator_gone[0]
+            last = read_log(supervisor.log_path(SIMULATOR), 600).strip().splitlines()
+            why = f"robot_sim exited with status {report.returncode}" + (f": {last[-1]}" if last else "")
+            if not recorder.node.clock_seen.is_set():
+                raise RunAborted(f"{why} (log: {supervisor.log_path(SIMULATOR)})")
+            return why
+        if recorder.error is not None:
+            raise RunAborted(f"the runner's node failed: {recorder.error}")
+        if not recorder.node.clock_seen.is_set() and time.monotonic() - began > CLOCK_TIMEOUT_S:
+            raise RunAborted(f"no simulated time (/clock) from robot_sim within {CLOCK_TIMEOUT_S:g} s "
+                             f"(log: {supervisor.log_path(SIMULATOR)})")
+        with lock:
+            if mission_ended(record.mission):
+                assert record.mission is not None
+                return f"mission {record.mission.state}"
+            if record.end_t >= request.time_limit_s:
+                return f"time limit of {request.time_limit_s:g} simulated seconds"
+        if given_up:
+            report = given_up[0]
+            return f"{report.name} kept dying (status {report.returncode}; restarted {report.restarts} times)"
+        time.sleep(WAIT_PERIOD_S)
+
+
+def _summary(request: RunRequest, outcome: Outcome) -> dict[str, object]:
+    s = request.settings
+    return {
+        "mission": {"start": s.start, "target": s.target, "configuration": s.configuration,
+                    "preference": s.preference, "adaptation": s.adaptation, "map": request.world.name,
+                    "seed": s.seed, "real_time_factor": s.real_time_factor, "domain_id": request.domain_id,
+                    "instructions": request.instructions is not None},
+        "scheduled": [p.describe() for p in request.perturbations],
+        "outcome": outcome.to_json(),
+        "process_exits": [{"name": e.name, "returncode": e.returncode, "killed": e.killed,
+                           "restarted": e.restart_in_s is not None} for e in request.exits],
+        "logs": str(request.out_dir / "logs"),
+    }
+
+
+def _write_results(request: RunRequest, record: RunRecord, outcome: Outcome) -> None:
+    from coadapt.run_plot import render_run
+    from world_description.output_files import write_atomically
+
+    write_atomically(request.out_dir / "summary.json",
+                     (json.dumps(_summary(request, outcome), indent=1) + "\n").encode(), "--out")
+    trajectory = [{"t": p.t, "x": p.x, "y": p.y} for p in record.trajectory]
+    write_atomically(request.out_dir / "trajectory.json", (json.dumps(trajectory) + "\n").encode(), "--out")
+    s = request.settings
+    title = request.title or (f"{s.start} -> {s.target}, {s.configuration or 'default'}, adaptation "
+                              f"{s.adaptation}: {'reached' if outcome.reached else 'not reached'}")
+    render_run(request.world, record, outcome, s.start, request.out_dir / "trajectory.png", title)
+
