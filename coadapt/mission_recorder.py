@@ -19,6 +19,7 @@ import math
 import os
 import threading
 from collections.abc import Callable, Sequence
+from pathlib import Path
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -86,12 +87,15 @@ def instruction_messages(steps: Sequence[tuple[str, tuple[str, ...]]]) -> list[I
 
 class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
     """Records into `record` (guarded by `lock`); `kill(node)` performs a node_kill and says
-    (accepted, message)."""
+    (accepted, message). What it does is written to `log_path` (the terminal is the summary's)."""
 
     def __init__(self, context: Context, record: RunRecord, lock: threading.Lock, schedule: PerturbationSchedule,
-                 kill: Callable[[str], tuple[bool, str]], instructions: InstructionPlan | None = None) -> None:
+                 kill: Callable[[str], tuple[bool, str]], log_path: Path,
+                 instructions: InstructionPlan | None = None) -> None:
         super().__init__(RUNNER_NODE, context=context)
         self.record, self.lock, self.schedule, self.kill = record, lock, schedule, kill
+        self.log_path = log_path
+        log_path.parent.mkdir(parents=True, exist_ok=True)
         self.now_s = 0.0
         self.clock_seen = threading.Event()
         self._last_pose_t = -math.inf
@@ -112,6 +116,11 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             self._server_timer = self.create_timer(SERVER_CHECK_PERIOD_S, self._send_when_ready,
                                                    clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
+    def note(self, text: str) -> None:
+        """One line of what the runner did, stamped with simulated time, in its log file."""
+        with self.log_path.open("a", encoding="utf-8") as log:
+            log.write(f"[t={self.now_s:.2f}] {text}\n")
+
     # ---- time and the schedule ----------------------------------------------------------------
 
     def _on_clock(self, msg: Clock) -> None:
@@ -119,8 +128,12 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         with self.lock:
             self.record.end_t = max(self.record.end_t, self.now_s)
         self.clock_seen.set()
+        # Held until the simulator's subscription has matched ours (ours counts as one): a
+        # perturbation published before that, at T=0 say, would reach nobody.
+        if self.perturbation_pub.get_subscription_count() < 2:
+            return
         for due in self.schedule.due(self.now_s):
-            self.get_logger().info(f"t={self.now_s:.2f} s: publishing scheduled perturbation {due.describe()}")
+            self.note(f"publishing scheduled perturbation {due.describe()}")
             self.perturbation_pub.publish(perturbation_message(due.perturbation, self.now_s))
 
     def publish_now(self, spec: PerturbationSpec) -> None:
@@ -151,7 +164,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             detail=msg.detail, mode=msg.mode, old_configuration=msg.old_configuration,
             new_configuration=msg.new_configuration, old_path=tuple(msg.old_path), new_path=tuple(msg.new_path),
             plan_status=msg.plan_status, planning_time_s=msg.planning_time_s)
-        self.get_logger().info(f"adaptation at t={record.t:.2f} s: {record.trigger} -> {record.new_configuration}")
+        self.note(f"adaptation at t={record.t:.2f} s: {record.trigger} -> {record.new_configuration}")
         with self.lock:
             self.record.adaptations.append(record)
 
@@ -162,6 +175,8 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
     def _on_event(self, msg: PerturbationEvent) -> None:
         record = PerturbationRecord(seconds(msg.header.stamp), spec_of(msg.perturbation), msg.accepted, msg.message,
                                     msg.handled_by)
+        self.note(f"{msg.handled_by} {'applied' if msg.accepted else 'rejected'} {record.perturbation.describe()}: "
+                  f"{msg.message}")
         with self.lock:
             self.record.perturbations.append(record)
 
@@ -171,8 +186,6 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         if msg.kind != Perturbation.NODE_KILL:
             return  # the simulator's
         accepted, message = self.kill(msg.target)
-        log = self.get_logger().info if accepted else self.get_logger().warning
-        log(f"node_kill {msg.target!r}: {message}")
         event = PerturbationEvent(perturbation=msg, accepted=accepted, message=message, handled_by=HANDLED_BY)
         event.header.stamp = stamp_of(self.now_s)
         self.event_pub.publish(event)
@@ -198,7 +211,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             goal.instructions = [Instruction(id=i, action=a, args=list(args), next=n)
                                  for i, a, args, n in plan.vertices]
         self._goals_sent += 1
-        self.get_logger().info(f"sending instruction graph {goal.plan_id!r} to the executor")
+        self.note(f"sending instruction graph {goal.plan_id!r} to the executor")
         future = self.executor_client.send_goal_async(goal)
         future.add_done_callback(lambda f, plan_id=goal.plan_id: self._on_goal_response(f, plan_id))
 
@@ -223,7 +236,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             self._finish(True, f"instruction graph {plan_id!r} succeeded")
 
     def _finish(self, success: bool, message: str) -> None:
-        self.get_logger().info(message)
+        self.note(message)
         with self.lock:
             self.record.mission = MissionState(self.now_s, "reached" if success else "failed", message)
 

@@ -98,7 +98,8 @@ def run_mission(request: RunRequest) -> int:
         supervisor.start_all(processes)
         supervisor.start_monitor()
         recorder = RecorderThread(request.domain_id, lambda context: MissionRecorder(
-            context, record, lock, PerturbationSchedule(request.perturbations), kill, request.instructions))
+            context, record, lock, PerturbationSchedule(request.perturbations), kill,
+            request.out_dir / "logs" / "mission_runner.log", request.instructions))
         record.stop_reason = _wait_for_the_end(request, record, lock, recorder, simulator_gone, given_up, supervisor)
     finally:
         try:

@@ -65,7 +65,7 @@ def render_run(world: WorldMap, record: RunRecord, outcome: Outcome, start: str,
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
         ax.set_title(title)
-        ax.legend(loc="best", fontsize=7)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
         fig.tight_layout()
         picture = io.BytesIO()
         fig.savefig(picture, format="png")
