@@ -17,6 +17,10 @@ from coadapt.perturbation_syntax import PerturbationSpec
 EXIT_ACCEPTED, EXIT_REJECTED, EXIT_NO_ANSWER = 0, 1, 3
 DISCOVERY_TIMEOUT_S = 5.0  # wall: for the runner's and the simulator's endpoints to match ours
 ANSWER_TIMEOUT_S = 5.0  # wall: for the answer, once published
+# Wall seconds to spin once our endpoints have matched theirs: we see their writer of events before
+# their writer necessarily sees our reader (discovery runs on both sides), and an event sent to an
+# unmatched reader is lost, so the perturbation, which cannot be sent twice, waits this long.
+MATCH_SETTLE_S = 0.5
 
 
 def _same(a: PerturbationSpec, b: PerturbationSpec) -> bool:
@@ -43,12 +47,15 @@ def publish_perturbation(spec: PerturbationSpec, domain_id: int) -> int:
     try:
         executor.add_node(node)
         publisher = node.create_publisher(Perturbation, "perturbation", qos.command_qos())
-        node.create_subscription(PerturbationEvent, "perturbation_events",
-                                 lambda msg: answers.append(msg) if _same(spec_of(msg.perturbation), spec) else None,
-                                 qos.event_qos())
+        events = node.create_subscription(
+            PerturbationEvent, "perturbation_events",
+            lambda msg: answers.append(msg) if _same(spec_of(msg.perturbation), spec) else None, qos.event_qos())
         deadline = time.monotonic() + DISCOVERY_TIMEOUT_S
         while time.monotonic() < deadline and not (publisher.get_subscription_count() > 0
-                                                    and node.count_publishers("perturbation_events") > 0):
+                                                    and events.get_publisher_count() > 0):
+            executor.spin_once(timeout_sec=0.05)
+        settled = time.monotonic() + MATCH_SETTLE_S
+        while time.monotonic() < settled:
             executor.spin_once(timeout_sec=0.05)
         if publisher.get_subscription_count() == 0:
             print(f"coadapt perturb: nobody answered: nothing subscribes to 'perturbation' in ROS domain {domain_id} "
