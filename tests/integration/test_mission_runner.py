@@ -16,6 +16,7 @@ from rosgraph_msgs.msg import Clock
 from coadapt.mission_outcome import PerturbationSchedule, RunRecord
 from coadapt.mission_recorder import MissionRecorder, RecorderThread, stamp_of
 from coadapt.perturbation_syntax import parse_scheduled
+from coadapt.run_setup import InstructionPlan
 from coadapt.supervisor import ProcessSpec, Supervisor, supervised_environment
 from ros_interfaces import qos
 from tests.integration.ros_env import REPO_ROOT, RosTest, Spinner, wait_until
@@ -87,3 +88,46 @@ def test_scheduled_perturbations_and_kills(ros: RosTest, rclpy_context: Context,
     finally:
         recorder.close()
         supervisor.stop_all()
+
+
+def test_a_given_instruction_graph_follows_the_bring_up(ros: RosTest, rclpy_context: Context, spinner: Spinner,
+                                                        tmp_path: Path) -> None:
+    """--instructions: once the executor's action server is there (and the clock runs), the runner
+    sends the bring-up graph, then the file's; the executor's success is the mission's end."""
+    import rclpy
+    from coadapt_msgs.action import ExecuteInstructions
+    from rclpy.action import ActionServer
+
+    goals: list[ExecuteInstructions.Goal] = []
+
+    def execute(handle: object) -> ExecuteInstructions.Result:
+        goal = handle.request  # type: ignore[attr-defined]
+        goals.append(goal)
+        handle.succeed()  # type: ignore[attr-defined]
+        return ExecuteInstructions.Result(outcome="succeeded", success=True,
+                                          last_completed_vertex=len(goal.instructions))
+
+    node = spinner.add_node(rclpy.create_node("fake_executor", context=rclpy_context))
+    ActionServer(node, ExecuteInstructions, "execute_instructions", execute)
+    clock = node.create_publisher(Clock, "/clock", qos.clock_qos())
+    node.create_timer(0.05, lambda: clock.publish(Clock(clock=stamp_of(1.0))))
+    plan = InstructionPlan(bring_up=(("Enable", ("lidar",)), ("Enable", ("amcl",)), ("SetSpeed", ("0.35",))),
+                           cp3_text="P(V(1, do MoveAbsH(1.00, 2.00, 0.35, 0.0000) then 2)::\nV(2, end)::\nnil)")
+    record = RunRecord(target="w1", target_xy=(0.0, 0.0))
+    lock = threading.Lock()
+    recorder = RecorderThread(ros.domain_id, lambda context: MissionRecorder(
+        context, record, lock, PerturbationSchedule([]), lambda _node: (False, "none"),
+        tmp_path / "mission_runner.log", plan))
+    try:
+        def ended() -> bool:
+            with lock:
+                return record.mission is not None
+        assert wait_until(ended, TIMEOUT_S), (tmp_path / "mission_runner.log").read_text()
+        assert record.mission is not None and record.mission.state == "reached", record.mission
+        assert [g.plan_id for g in goals] == ["bring-up", "instructions"]
+        bring_up = [(i.id, i.action, list(i.args), i.next) for i in goals[0].instructions]
+        assert bring_up == [(1, "Enable", ["lidar"], 2), (2, "Enable", ["amcl"], 3), (3, "SetSpeed", ["0.35"], 4),
+                            (4, "End", [], 0)]
+        assert goals[1].cp3_text == plan.cp3_text and not goals[1].instructions
+    finally:
+        recorder.close()
