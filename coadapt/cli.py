@@ -181,8 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="where the summary, trajectory PNG and logs go (default: ./coadapt-run-<time>)")
     run.add_argument("--json", action="store_true", help="print the outcome as one JSON object")
 
-    perturb = sub.add_parser("perturb", help="inject one perturbation into a running `coadapt run`")
-    perturb.add_argument("words", nargs="+", metavar="KIND ARGS",
+    perturb = sub.add_parser("perturb", help="inject one perturbation into a running `coadapt run`",
+                             usage="coadapt perturb [-h] [--domain-id N] KIND [ARGS ...]")
+    perturb.add_argument("words", nargs="+", metavar="KIND [ARGS ...]",
                          help="lights-off A B | lights-on A B | sensor-fail lidar|kinect|camera | kill NODE | "
                               "obstacle A B | obstacle X Y | battery MWH")
     perturb.add_argument("--domain-id", type=integer, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 0)")

@@ -40,9 +40,14 @@ class RunAborted(RuntimeError):
     """The stack could not run (a process failed at start, no simulated time): one line."""
 
 
-def default_out_dir(now: datetime.datetime | None = None) -> Path:
+def default_out_dir(now: datetime.datetime | None = None, folder: Path = Path()) -> Path:
+    """A fresh folder under `folder`: coadapt-run-<UTC time>, with -2, -3... if that one exists."""
     stamp = (now or datetime.datetime.now(datetime.UTC)).strftime("%Y%m%d-%H%M%S")
-    return Path(f"coadapt-run-{stamp}")
+    candidate, n = folder / f"coadapt-run-{stamp}", 1
+    while candidate.exists():
+        n += 1
+        candidate = folder / f"coadapt-run-{stamp}-{n}"
+    return candidate
 
 
 @dataclass

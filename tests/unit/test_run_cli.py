@@ -274,3 +274,13 @@ def test_runner_modules_that_must_stay_pure_import_no_ros() -> None:
     found = imports_of("coadapt")
     assert {m for m in pure if found[m] & set(ROS_MODULES)} == set()
     assert os.path.exists(default_map_path())
+
+
+def test_the_default_output_folder_is_fresh(tmp_path: Path) -> None:
+    import datetime
+
+    now = datetime.datetime(2026, 1, 2, 3, 4, 5, tzinfo=datetime.UTC)
+    first = run_module.default_out_dir(now, tmp_path)
+    assert first.name == "coadapt-run-20260102-030405" and not first.exists()
+    first.mkdir()
+    assert run_module.default_out_dir(now, tmp_path).name == "coadapt-run-20260102-030405-2"
