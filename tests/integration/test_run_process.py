@@ -3,18 +3,39 @@ neither a Ctrl-C nor a SIGKILL of the runner leaves a process or a shared-memory
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import signal
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from coadapt.dds_shm import SHM_DIR, shm_in_use, shm_stem
+from coadapt.graph_spec import StackSettings, stack_processes
 from tests.integration.ros_env import REPO_ROOT, RosTest, wait_until
 from tests.unit.processes import interrupt_group
 
 TIMEOUT_S = 60.0
-STACK_SIZE = 15  # the processes of docs/node-stack.md, planner, executor and manager included
+
+
+def _stack() -> list[str]:
+    """The modules of the stack's processes."""
+    settings = StackSettings(map_path="", start="", target="", configuration="", preference="", adaptation="",
+                             seed=0, real_time_factor=1.0, initial_pose=(0.0, 0.0, 0.0))
+    return [spec.argv[2] for spec in stack_processes(settings)]
+
+
+def _missing_modules() -> list[str]:
+    modules = set(_stack())
+    return sorted(m for m in modules if importlib.util.find_spec(m) is None)
+
+
+# With part of the stack missing, its managing processes die at once and the runner ends the run
+# itself ("planner kept dying") within seconds, racing the test's Ctrl-C.
+pytestmark = pytest.mark.skipif(bool(_missing_modules()),
+                                reason=f"the node stack is incomplete here: {', '.join(_missing_modules())}")
 
 
 def children_of(pid: int) -> set[int]:
@@ -60,12 +81,19 @@ def start_run(ros: RosTest, out: Path) -> subprocess.Popen[str]:
 
 
 def wait_for_the_stack(runner: subprocess.Popen[str], out: Path) -> set[int]:
-    assert wait_until(lambda: len(children_of(runner.pid)) >= STACK_SIZE, TIMEOUT_S), children_of(runner.pid)
-    # the simulator is up when it has joined DDS (its shared-memory segment is mapped)
+    """Every child seen until the stack runs: all its processes have started and the simulator
+    has joined DDS (its shared-memory segment is mapped)."""
+    seen: set[int] = set()
+    count = len(_stack())
+
+    def running() -> bool:
+        children = children_of(runner.pid)
+        seen.update(children)
+        return len(children) >= count and any(shm_in_use(pid) for pid in children)
+
     log = out / "logs" / "robot_sim.log"
-    assert wait_until(lambda: any(shm_in_use(pid) for pid in children_of(runner.pid)), TIMEOUT_S), \
-        log.read_text() if log.exists() else "no simulator log"
-    return children_of(runner.pid)
+    assert wait_until(running, TIMEOUT_S), log.read_text() if log.exists() else "no simulator log"
+    return seen
 
 
 def test_ctrl_c_stops_the_stack_in_one_line(ros: RosTest, tmp_path: Path) -> None:

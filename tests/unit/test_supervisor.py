@@ -201,13 +201,14 @@ _RUNNER = textwrap.dedent("""
     crash_once = ("import os, sys, time\\nif not os.path.exists(sys.argv[1]):\\n"
                   "    open(sys.argv[1], 'w').close(); sys.exit(1)\\nwhile True: time.sleep(0.05)")
     sup = Supervisor(Path(sys.argv[1]), supervised_environment(None), backoff_s=(0.05,))
-    sup.start(ProcessSpec("plain", (sys.executable, "-c", loop)))
-    sup.start(ProcessSpec("restarted", (sys.executable, "-c", crash_once, sys.argv[1] + "/crashed"), restartable=True))
-    sup.start_monitor()
-    while sup.restarts("restarted") < 1 or len(sup.pids()) < 2:
-        time.sleep(0.02)
-    print(" ".join(str(p) for p in sup.pids().values()), flush=True)
     try:
+        sup.start(ProcessSpec("plain", (sys.executable, "-c", loop)))
+        sup.start(ProcessSpec("restarted", (sys.executable, "-c", crash_once, sys.argv[1] + "/crashed"),
+                              restartable=True))
+        sup.start_monitor()
+        while sup.restarts("restarted") < 1 or len(sup.pids()) < 2:
+            time.sleep(0.02)
+        print(" ".join(str(p) for p in sup.pids().values()), flush=True)
         while True:
             time.sleep(0.05)
     except KeyboardInterrupt:
