@@ -136,9 +136,6 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             self.note(f"publishing scheduled perturbation {due.describe()}")
             self.perturbation_pub.publish(perturbation_message(due.perturbation, self.now_s))
 
-    def publish_now(self, spec: PerturbationSpec) -> None:
-        self.perturbation_pub.publish(perturbation_message(spec, self.now_s))
-
     # ---- recording ------------------------------------------------------------------------------
 
     def _on_pose(self, msg: PoseStamped) -> None:

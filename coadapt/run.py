@@ -97,13 +97,14 @@ def run_mission(request: RunRequest) -> int:
             return False, f"{node} is not running"
         return True, f"{node} killed (SIGKILL)"
 
+    schedule = PerturbationSchedule(request.perturbations)
     previous_term = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
     recorder: RecorderThread | None = None
     try:
         supervisor.start_all(processes)
         supervisor.start_monitor()
         recorder = RecorderThread(request.domain_id, lambda context: MissionRecorder(
-            context, record, lock, PerturbationSchedule(request.perturbations), kill,
+            context, record, lock, schedule, kill,
             request.out_dir / "logs" / "mission_runner.log", request.instructions))
         record.stop_reason = _wait_for_the_end(request, record, lock, recorder, simulator_gone, given_up, supervisor)
     finally:
@@ -115,11 +116,14 @@ def run_mission(request: RunRequest) -> int:
             signal.signal(signal.SIGTERM, previous_term)
     record.restarts = {name: supervisor.restarts(name) for name in supervisor.names() if name in RESTARTABLE}
     outcome = summarize(record)
-    _write_results(request, record, outcome)
+    unpublished = [p.describe() for p in schedule.pending]
+    _write_results(request, record, outcome, unpublished)
     if request.as_json:
-        print(json.dumps(_summary(request, outcome), indent=1), flush=True)
+        print(json.dumps(_summary(request, outcome, unpublished), indent=1), flush=True)
     else:
         print(describe(outcome, settings.target), flush=True)
+        if unpublished:
+            print(f"not published (the run ended first): {'; '.join(unpublished)}", flush=True)
         print(f"results: {request.out_dir / 'summary.json'}, {request.out_dir / 'trajectory.png'}", flush=True)
     return EXIT_REACHED if outcome.reached else EXIT_NOT_REACHED
 
@@ -153,7 +157,7 @@ def _wait_for_the_end(request: RunRequest, record: RunRecord, lock: threading.Lo
         time.sleep(WAIT_PERIOD_S)
 
 
-def _summary(request: RunRequest, outcome: Outcome) -> dict[str, object]:
+def _summary(request: RunRequest, outcome: Outcome, unpublished: list[str]) -> dict[str, object]:
     s = request.settings
     return {
         "mission": {"start": s.start, "target": s.target, "configuration": s.configuration,
@@ -161,6 +165,7 @@ def _summary(request: RunRequest, outcome: Outcome) -> dict[str, object]:
                     "seed": s.seed, "real_time_factor": s.real_time_factor, "domain_id": request.domain_id,
                     "instructions": request.instructions is not None},
         "scheduled": [p.describe() for p in request.perturbations],
+        "not_published": unpublished,
         "outcome": outcome.to_json(),
         "process_exits": [{"name": e.name, "returncode": e.returncode, "killed": e.killed,
                            "restarted": e.restart_in_s is not None} for e in request.exits],
@@ -168,12 +173,12 @@ def _summary(request: RunRequest, outcome: Outcome) -> dict[str, object]:
     }
 
 
-def _write_results(request: RunRequest, record: RunRecord, outcome: Outcome) -> None:
+def _write_results(request: RunRequest, record: RunRecord, outcome: Outcome, unpublished: list[str]) -> None:
     from coadapt.run_plot import render_run
     from world_description.output_files import write_atomically
 
     write_atomically(request.out_dir / "summary.json",
-                     (json.dumps(_summary(request, outcome), indent=1) + "\n").encode(), "--out")
+                     (json.dumps(_summary(request, outcome, unpublished), indent=1) + "\n").encode(), "--out")
     trajectory = [{"t": p.t, "x": p.x, "y": p.y} for p in record.trajectory]
     write_atomically(request.out_dir / "trajectory.json", (json.dumps(trajectory) + "\n").encode(), "--out")
     s = request.settings
