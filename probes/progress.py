@@ -83,8 +83,9 @@ class ProgressMonitor:
             self._mission_state = mission.state
         return []
 
-    def on_pose(self, x: float, y: float, at_ns: int) -> list[Observation]:
-        """An estimate of the robot's position at simulation time `at_ns`."""
+    def on_pose(self, x: float, y: float, at_ns: int, stamp_ns: int | None = None) -> list[Observation]:
+        """An estimate of the robot's position, received at simulation time `at_ns` (the clock
+        of progress) and stamped `stamp_ns` (the observation's stamp; default `at_ns`)."""
         if not (math.isfinite(x) and math.isfinite(y)):
             raise ValueError(f"position: not finite ({x}, {y})")
         self._see_time(at_ns)
@@ -98,7 +99,7 @@ class ProgressMonitor:
                 detail = f"reached {name} ({index + 1} of {len(self._path)})" + (
                     f", passing {skipped} before it" if skipped else "")
                 return self._emit(Observation(PROGRESS, name, REACHED, distance, self._path[self._next:], detail,
-                                              at_ns))
+                                              at_ns if stamp_ns is None else stamp_ns))
         target = self.next_waypoint
         if target is not None:
             distance = self._distance(target, x, y)

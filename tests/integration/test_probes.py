@@ -1,0 +1,152 @@
+"""The probes' process over DDS: a real lifecycle component seen inactive, activated through its
+`change_state` service, SIGKILLed (offline within 2 s: the figure is printed) and restarted
+(a new instance); battery, collision, lighting and localization observations from real
+messages; bad messages dropped while the probes keep running; and the current state re-emitted
+once a second."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import rclpy
+from coadapt_msgs.msg import Collision, Edge, LightingStatus
+from coadapt_msgs.msg import Observation as ObservationMsg
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState
+from rclpy.context import Context
+from rclpy.node import Node
+from sensor_msgs.msg import BatteryState
+
+from robot_sim.ros_conversions import battery_message
+from ros_interfaces import qos
+from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
+
+TIMEOUT_S = 30.0
+OFFLINE_WITHIN_S = 2.0
+CAPACITY_MWH = 180_000.0
+
+
+class Observations:
+    """Every observation the probes publish, with the steady time it arrived."""
+
+    def __init__(self, node: Node) -> None:
+        self.lock = threading.Lock()
+        self.seen: list[tuple[float, ObservationMsg]] = []
+        node.create_subscription(ObservationMsg, "observations", self._store, qos.state_qos())
+
+    def _store(self, msg: ObservationMsg) -> None:
+        with self.lock:
+            self.seen.append((time.monotonic(), msg))
+
+    def matching(self, predicate: Callable[[ObservationMsg], bool], after: float = 0.0) -> list[tuple[float, Any]]:
+        with self.lock:
+            return [(t, m) for t, m in self.seen if t >= after and predicate(m)]
+
+    def wait(self, predicate: Callable[[ObservationMsg], bool], after: float = 0.0,
+             timeout: float = TIMEOUT_S) -> tuple[float, Any]:
+        assert wait_until(lambda: bool(self.matching(predicate, after)), timeout), "no such observation"
+        return self.matching(predicate, after)[0]
+
+
+def component(subject: str, state: str) -> Callable[[ObservationMsg], bool]:
+    return lambda m: m.kind == "component" and m.subject == subject and m.state == state
+
+
+def start_probes(ros: RosTest, *params: str) -> ChildProcess:
+    argv = ["probes", "--ros-args", "-p", "use_sim_time:=true"]
+    for p in params:
+        argv += ["-p", p]
+    return ros.start("probes.nodes.host:main", name="probes", argv=argv)
+
+
+def change_state(node: Node, target: str, label: str) -> bool:
+    client = node.create_client(ChangeState, f"{target}/change_state")
+    assert client.wait_for_service(timeout_sec=TIMEOUT_S)
+    future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
+    assert wait_until(future.done, TIMEOUT_S)
+    node.destroy_client(client)
+    return bool(future.result().success)
+
+
+def test_a_component_is_seen_through_its_lifecycle_killed_offline_within_two_seconds_and_back(
+        ros: RosTest, rclpy_context: Context, spinner: Spinner) -> None:
+    probes = start_probes(ros, "watched:=[amcl,mrpt]")
+    node = spinner.add_node(rclpy.create_node("coadapt_test_probes", context=rclpy_context))
+    observations = Observations(node)
+    amcl = ros.start("tests.integration.probe_component:main", name="amcl", node_name="amcl")
+
+    _, inactive = observations.wait(component("amcl", "inactive"))
+    assert inactive.probe == "liveness_probe" and len(inactive.items) == 1
+    first_instance = inactive.items[0]
+    assert change_state(node, "amcl", "activate")
+    observations.wait(component("amcl", "active"))
+    observations.wait(component("mrpt", "offline"))  # never came up: offline after the start-up grace
+
+    killed = time.monotonic()
+    ros.kill(amcl)
+    arrived, offline = observations.wait(component("amcl", "offline"), after=killed, timeout=10.0)
+    latency = arrived - killed
+    print(f"SIGKILLed amcl seen offline after {latency:.3f} s (target {OFFLINE_WITHIN_S} s): {offline.detail}")
+    assert latency < OFFLINE_WITHIN_S
+
+    ros.start("tests.integration.probe_component:main", name="amcl-again", node_name="amcl")
+    _, back = observations.wait(lambda m: component("amcl", "inactive")(m) and m.items[0] != first_instance,
+                                after=arrived)
+    assert back.items[0] != first_instance
+    assert probes.alive()
+
+
+def test_battery_collisions_lights_and_localization_become_observations(
+        ros: RosTest, rclpy_context: Context, spinner: Spinner) -> None:
+    probes = start_probes(ros, "watched:=[amcl]")
+    node = spinner.add_node(rclpy.create_node("coadapt_test_feeds", context=rclpy_context))
+    observations = Observations(node)
+    battery = node.create_publisher(BatteryState, "battery_state", qos.state_qos())
+    collisions = node.create_publisher(Collision, "collisions", qos.event_qos())
+    lights = node.create_publisher(LightingStatus, "building/lights", qos.latched_qos())
+    pose = node.create_publisher(PoseWithCovarianceStamped, "pose", qos.state_qos())
+    assert wait_until(lambda: all(p.get_subscription_count() > 0 for p in (battery, collisions, lights, pose)),
+                      TIMEOUT_S)
+
+    status = LightingStatus(lights_off=["light7"], dark_edges=[Edge(a="w12", b="w11"), Edge(a="w3", b="w2")])
+    status.header.stamp.sec = 42
+    lights.publish(status)
+    _, lit = observations.wait(lambda m: m.kind == "lighting")
+    assert (lit.state, list(lit.items), lit.header.stamp.sec) == ("changed", ["w11|w12", "w2|w3"], 42)
+
+    bad = battery_message(100_000.0, CAPACITY_MWH, 1_000_000_000)
+    bad.charge, bad.capacity, bad.design_capacity = math.nan, math.nan, math.nan
+    battery.publish(bad)  # tells nothing: dropped
+    battery.publish(battery_message(30_000.0, CAPACITY_MWH, 2_000_000_000))
+    got, low = observations.wait(lambda m: m.kind == "battery")
+    assert (low.probe, low.state, low.header.stamp.sec) == ("battery_probe", "low", 2)
+    assert math.isclose(low.value, 30_000.0, rel_tol=1e-6)  # BatteryState's charge is a float32
+    # the current state again within about a second (for a manager that restarted)
+    observations.wait(lambda m: m.kind == "battery" and m.state == "low", after=got + 0.5, timeout=5.0)
+
+    hit = Collision(speed_mps=0.4, what="obstacle_3", x=1.5, y=-2.0, harmful=True)
+    hit.header.stamp.sec = 50
+    collisions.publish(hit)
+    _, collided = observations.wait(lambda m: m.kind == "collision")
+    assert (collided.subject, collided.state, collided.value, list(collided.items)) == (
+        "obstacle_3", "harmful", 0.4, ["1.500", "-2.000"])
+
+    estimate = PoseWithCovarianceStamped()
+    estimate.pose.covariance[0] = math.nan
+    pose.publish(estimate)  # NaN: dropped
+    estimate.pose.covariance[0] = estimate.pose.covariance[7] = 0.01
+    pose.publish(estimate)
+    observations.wait(lambda m: m.kind == "localization" and m.state == "ok")
+    estimate.pose.covariance[0] = estimate.pose.covariance[7] = 100.0  # what a lost localization publishes
+    pose.publish(estimate)
+    _, lost = observations.wait(lambda m: m.kind == "localization" and m.state == "lost")
+    assert lost.value == 10.0
+
+    assert probes.alive()
+    assert wait_until(lambda: "rejected a message on pose" in probes.output(), 5.0)
+    assert "rejected a message on battery_state" in probes.output()
