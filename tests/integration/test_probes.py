@@ -57,6 +57,21 @@ def component(subject: str, state: str) -> Callable[[ObservationMsg], bool]:
     return lambda m: m.kind == "component" and m.subject == subject and m.state == state
 
 
+def progress_at(waypoint: str) -> Callable[[ObservationMsg], bool]:
+    return lambda m: m.kind == "progress" and m.subject == waypoint
+
+
+def publish_until(publisher: Any, msg: Any, observations: Observations,
+                  predicate: Callable[[ObservationMsg], bool]) -> tuple[float, Any]:
+    """Publish `msg` at 10 Hz (as a localization would: the first may come before a latched
+    message the probe needs) until an observation matches."""
+    deadline = time.monotonic() + TIMEOUT_S
+    while not observations.matching(predicate) and time.monotonic() < deadline:
+        publisher.publish(msg)
+        wait_until(lambda: bool(observations.matching(predicate)), 0.1)
+    return observations.wait(predicate, timeout=0.0)
+
+
 def start_probes(ros: RosTest, *params: str) -> ChildProcess:
     argv = ["probes", "--ros-args", "-p", "use_sim_time:=true"]
     for p in params:
@@ -150,3 +165,89 @@ def test_battery_collisions_lights_and_localization_become_observations(
     assert probes.alive()
     assert wait_until(lambda: "rejected a message on pose" in probes.output(), 5.0)
     assert "rejected a message on battery_state" in probes.output()
+
+
+class SimulatedFeeds:
+    """Stands in for the simulator and a lidar driver: /clock at 2.5x real time, and a 10 Hz
+    `scan` while `scanning` is set, from a thread of the test process."""
+
+    STEP_S = 0.02
+    SIM_STEP_NS = 50_000_000
+
+    def __init__(self, node: Node) -> None:
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import LaserScan
+
+        self._clock_type, self._scan_type = Clock, LaserScan
+        self.clock = node.create_publisher(Clock, "/clock", qos.clock_qos())
+        self.scan = node.create_publisher(LaserScan, "scan", qos.sensor_data_qos())
+        self.sim_ns = 0
+        self.scanning = threading.Event()
+        self.malformed = threading.Event()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def __enter__(self) -> SimulatedFeeds:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5.0)
+
+    def _run(self) -> None:
+        from builtin_interfaces.msg import Time
+
+        while not self._stop.wait(self.STEP_S):
+            self.sim_ns += self.SIM_STEP_NS
+            stamp = Time(sec=self.sim_ns // 1_000_000_000, nanosec=self.sim_ns % 1_000_000_000)
+            self.clock.publish(self._clock_type(clock=stamp))
+            if self.sim_ns % 100_000_000 == 0 and self.scanning.is_set():
+                scan = self._scan_type(angle_min=-1.0, angle_max=1.0, angle_increment=0.5, range_max=5.0,
+                                       ranges=[1.0] * (3 if self.malformed.is_set() else 5))
+                scan.header.stamp = stamp
+                self.scan.publish(scan)
+
+
+def test_sensor_rates_and_mission_progress_in_simulation_time(ros: RosTest, rclpy_context: Context,
+                                                              spinner: Spinner) -> None:
+    from coadapt_msgs.msg import MissionStatus
+
+    from world_description import load_map
+    from world_description.resources import default_map_path
+
+    probes = start_probes(ros, "watched:=[lidar]", "stall_after_s:=3.0")
+    node = spinner.add_node(rclpy.create_node("coadapt_test_sim", context=rclpy_context))
+    observations = Observations(node)
+    ros.start("tests.integration.probe_component:main", name="lidar", node_name="lidar")
+    observations.wait(component("lidar", "inactive"))
+    mission = node.create_publisher(MissionStatus, "mission/status", qos.latched_qos())
+    pose = node.create_publisher(PoseWithCovarianceStamped, "pose", qos.state_qos())
+    world = load_map(default_map_path())
+    a, b, c = list(world.waypoints)[:3]
+
+    with SimulatedFeeds(node) as feeds:
+        feeds.scanning.set()
+        assert change_state(node, "lidar", "activate")
+        _, ok = observations.wait(lambda m: m.kind == "sensor" and m.subject == "lidar" and m.state == "ok")
+        assert ok.probe == "sensor_probe" and 5.0 <= ok.value <= 15.0  # 10 Hz in simulation time
+        feeds.malformed.set()  # scans that do not add up are not a live sensor
+        _, silent = observations.wait(lambda m: m.kind == "sensor" and m.subject == "lidar" and m.state == "silent")
+        assert list(silent.items) == ["scan"]
+        assert silent.header.stamp.sec > 0  # stamped in simulation time
+        assert wait_until(lambda: "rejected a message on scan" in probes.output(), 5.0)
+
+        assert wait_until(lambda: pose.get_subscription_count() >= 2 and mission.get_subscription_count() > 0,
+                          TIMEOUT_S)
+        mission.publish(MissionStatus(state="executing", path=[a, b, c], start=a, target=c))
+        for name in (a, b):
+            estimate = PoseWithCovarianceStamped()
+            estimate.pose.pose.position.x = world.waypoints[name].position.x + 0.2
+            estimate.pose.pose.position.y = world.waypoints[name].position.y
+            estimate.pose.covariance[0] = estimate.pose.covariance[7] = 0.01
+            _, reached = publish_until(pose, estimate, observations, progress_at(name))
+            assert (reached.probe, reached.state) == ("progress_probe", "reached")
+            assert abs(reached.value - 0.2) < 1e-6
+        _, stalled = observations.wait(lambda m: progress_at(c)(m) and m.state == "stalled")
+        assert list(stalled.items) == [c]
+    assert probes.alive()
