@@ -71,6 +71,7 @@ class ProbeNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.heartbeat = HeartbeatPublisher(self)
         self._observations = self.create_publisher(ObservationMsg, OBSERVATIONS_TOPIC, state_qos())
         self._rejected: dict[str, tuple[float, int]] = {}
+        self._re_emissions = 0
         self.create_timer(RE_EMIT_PERIOD_S, self._re_emit, clock=steady_clock())
 
     def publish(self, observations: Iterable[Observation]) -> None:
@@ -82,7 +83,13 @@ class ProbeNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         raise NotImplementedError
 
     def _re_emit(self) -> None:
-        self.publish(self.current())
+        """Each second starting one subject further on: should a burst overflow a subscriber's
+        keep-last queue, it is not always the same subjects' repeats that are lost."""
+        current = self.current()
+        if current:
+            start = self._re_emissions % len(current)
+            self.publish(current[start:] + current[:start])
+        self._re_emissions += 1
 
     def sim_now_ns(self) -> int:
         return int(self.get_clock().now().nanoseconds)
