@@ -1,6 +1,6 @@
 """The probes' process over DDS: a real lifecycle component seen inactive, activated through its
 `change_state` service, SIGKILLed (offline within 2 s: the figure is printed) and restarted
-(a new instance); battery, collision, lighting and localization observations from real
+(a new instance) and shut down (finalized); battery, collision, lighting and localization observations from real
 messages; bad messages dropped while the probes keep running; and the current state re-emitted
 once a second."""
 
@@ -113,6 +113,8 @@ def test_a_component_is_seen_through_its_lifecycle_killed_offline_within_two_sec
     _, back = observations.wait(lambda m: component("amcl", "inactive")(m) and m.items[0] != first_instance,
                                 after=arrived)
     assert back.items[0] != first_instance
+    assert change_state(node, "amcl", "shutdown")  # as go_offline does after an unrecoverable error
+    observations.wait(component("amcl", "finalized"), after=arrived)
     assert probes.alive()
 
 
