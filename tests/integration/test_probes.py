@@ -1,8 +1,8 @@
 """The probes' process over DDS: a real lifecycle component seen inactive, activated through its
 `change_state` service, SIGKILLed (offline within 2 s: the figure is printed) and restarted
-(a new instance) and shut down (finalized); battery, collision, lighting and localization observations from real
-messages; bad messages dropped while the probes keep running; and the current state re-emitted
-once a second."""
+(a new instance) and shut down (finalized); battery, collision, lighting and localization
+observations from real messages; bad messages dropped while the probes keep running; the
+current state re-emitted once a second; sensor rates and mission progress in simulation time."""
 
 from __future__ import annotations
 
@@ -80,12 +80,20 @@ def start_probes(ros: RosTest, *params: str) -> ChildProcess:
 
 
 def change_state(node: Node, target: str, label: str) -> bool:
+    """Ask `target` for a transition by label. A killed instance's service stays on the graph for
+    DDS's lease (20 s), so a request may go only to it, before the restarted instance's server
+    is matched: ask again every 2 s until one answers."""
     client = node.create_client(ChangeState, f"{target}/change_state")
-    assert client.wait_for_service(timeout_sec=TIMEOUT_S)
-    future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
-    assert wait_until(future.done, TIMEOUT_S)
-    node.destroy_client(client)
-    return bool(future.result().success)
+    try:
+        assert client.wait_for_service(timeout_sec=TIMEOUT_S)
+        deadline = time.monotonic() + TIMEOUT_S
+        while time.monotonic() < deadline:
+            future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
+            if wait_until(future.done, 2.0):
+                return bool(future.result().success)
+        raise AssertionError(f"{target}/change_state did not answer {label!r}")
+    finally:
+        node.destroy_client(client)
 
 
 def test_a_component_is_seen_through_its_lifecycle_killed_offline_within_two_seconds_and_back(
