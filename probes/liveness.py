@@ -9,7 +9,8 @@ transition events: `unconfigured|inactive|active|finalized|offline` per node.
   after an unrecoverable error stays up as a process but does no work.
 - Every process start is a new `instance_id`: a beat with a new one is the node come back (or
   restarted faster than the timeout), which is news even when its state equals the old one, so
-  the instance id is the observation's item.
+  the instance id is the observation's item. A replaced instance never comes back: its late
+  beats are ignored, as are those of an instance that said goodbye.
 - A plain node (no lifecycle: planner, executor, manager) beats state 0 and "" and counts as
   `active` while it beats.
 - Transition events tell a state change at once; a beat sent before the change but received
@@ -21,7 +22,7 @@ transition events: `unconfigured|inactive|active|finalized|offline` per node.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from probes.observation import COMPONENT, CurrentObservations, Observation
 
@@ -80,7 +81,7 @@ class _Watched:
     instance_id: str = ""
     last_heard_s: float | None = None
     last_event_ns: int = 0  # system time the last transition event arrived
-    said_goodbye: str = ""  # the instance that sent `dying` beats
+    retired: set[str] = field(default_factory=set)  # instances that said goodbye or were replaced
 
 
 class LivenessMonitor:
@@ -114,13 +115,15 @@ class LivenessMonitor:
         node = self._nodes.get(node_name(beat.node))
         if node is None or not beat.instance_id:
             return []
-        if beat.instance_id == node.said_goodbye:
-            return []  # a late beat of an instance that already said goodbye
+        if beat.instance_id in node.retired:
+            return []  # a late beat of an instance that said goodbye or has been replaced
         new_instance = beat.instance_id != node.instance_id
         came_back = new_instance or node.state == OFFLINE
         node.last_heard_s = at.steady_s
+        if new_instance and node.instance_id:
+            node.retired.add(node.instance_id)
         if beat.dying:
-            node.said_goodbye = beat.instance_id
+            node.retired.add(beat.instance_id)
             node.instance_id = beat.instance_id
             return self._judge(node, OFFLINE, at, "stopped (said goodbye)")
         state = self._state_in(beat, node, new_instance, trust=came_back or beat.wall_stamp_ns > node.last_event_ns)

@@ -149,3 +149,11 @@ def test_bad_settings_are_refused_by_name(kwargs: dict[str, object], message: st
     arguments: dict[str, object] = {"watched": ["amcl"], "started_s": 0.0, **kwargs}
     with pytest.raises(ValueError, match=message):
         LivenessMonitor(**arguments)  # type: ignore[arg-type]
+
+
+def test_a_late_beat_of_a_replaced_instance_does_not_bring_it_back() -> None:
+    monitor = LivenessMonitor(["amcl"], started_s=0.0)
+    monitor.on_beat(beat(instance="i1"), at(0.0))
+    monitor.on_beat(beat(instance="i2", sent_s=0.5), at(0.5))
+    assert monitor.on_beat(beat(instance="i1", sent_s=0.45), at(0.6)) == []
+    assert [o.items for o in monitor.current()] == [("i2",)]
