@@ -2,14 +2,20 @@
 
 Each light that is on adds peak * (1 - (d / reach)^2) lux within `reach` metres (a smooth
 fall-off); an ambient floor keeps switched-off corridors dim rather than pitch black.
+
+Which lights light an edge is the map's rule (`WorldMap.lights_near`, the one
+`robot_sim.mission.lights_on_edges` uses to darken edges): an edge is dark when it has such
+lights and all of them are off. That is what the building's light feed reports.
 """
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 import numpy as np
 
 from robot_sim.params import LightingParams
-from world_description.model import Light
+from world_description.model import Edge, Light, WorldMap
 
 
 class Lighting:
@@ -29,6 +35,10 @@ class Lighting:
             raise KeyError(f"unknown light {light_id!r}")
         self.on[self._index[light_id]] = on
 
+    def off(self) -> tuple[str, ...]:
+        """The ids of the lights that are off, in the map's order."""
+        return tuple(lid for lid, on in zip(self.ids, self.on, strict=True) if not on)
+
     def lights_near(self, x: float, y: float, radius: float) -> list[str]:
         if not len(self.ids):
             return []
@@ -42,3 +52,12 @@ class Lighting:
         d_sq = (self.positions[:, 0] - x) ** 2 + (self.positions[:, 1] - y) ** 2
         contribution = p.peak_lux * np.clip(1.0 - d_sq / (p.reach_m * p.reach_m), 0.0, None)
         return float(p.ambient_lux + contribution[self.on].sum())
+
+
+def dark_edges(world_map: WorldMap, lights_off: Collection[str]) -> tuple[Edge, ...]:
+    """The edges the lights leave dark: those lit by at least one light, every one of them in
+    `lights_off`, in the map's order. An edge no light reaches is not reported: switching
+    lights cannot change it."""
+    off = set(lights_off)
+    return tuple(edge for edge in world_map.edges
+                 if (near := world_map.lights_near(edge)) and all(light.id in off for light in near))

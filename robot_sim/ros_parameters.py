@@ -3,13 +3,14 @@ and the checks its values must pass, at start-up and at run time alike.
 
 Pure (no rclpy): the node turns these specs into ParameterDescriptors and calls
 `parameter_problem` from its start-up check and from its on-set callback, so an initial value
-(`-p`, `--params-file`) is held to the same rules as a run-time change.
+(`-p`, `--params-file`) is held to the same rules as a run-time change. What runs (sensing and
+power draw) is no parameter: it follows the components' lifecycle states
+(robot_sim.component_states).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
@@ -25,7 +26,6 @@ class ParameterKind(Enum):
     INTEGER = "an integer"
     DOUBLE = "a double"
     BOOL = "true or false"
-    STRING_ARRAY = "a list of strings"
 
 
 @dataclass(frozen=True)
@@ -53,8 +53,6 @@ def parameter_specs(capacity_mwh: float) -> tuple[ParameterSpec, ...]:
                       read_only=False, low=0.0, high=MAX_REAL_TIME_FACTOR),
         ParameterSpec("start_waypoint", ParameterKind.STRING, "waypoint to start at; empty = the map's first",
                       read_only=True),
-        ParameterSpec("enabled_components", ParameterKind.STRING_ARRAY,
-                      "components running (powered sensors draw current and publish)", read_only=False),
         ParameterSpec("battery_mwh", ParameterKind.DOUBLE,
                       f"initial charge in mWh (0..{capacity_mwh:g}); -1 = full",
                       read_only=True, low=FULL_BATTERY, high=capacity_mwh),
@@ -66,7 +64,7 @@ def parameter_specs(capacity_mwh: float) -> tuple[ParameterSpec, ...]:
     )
 
 
-def parameter_problem(spec: ParameterSpec, value: object, known_components: Collection[str]) -> str | None:
+def parameter_problem(spec: ParameterSpec, value: object) -> str | None:
     """Why `value` is not acceptable for `spec`, as one line naming parameter and value, or None."""
     name = spec.name
     if spec.kind is ParameterKind.DOUBLE:
@@ -84,29 +82,18 @@ def parameter_problem(spec: ParameterSpec, value: object, known_components: Coll
         return _range_problem(spec, value)
     if spec.kind is ParameterKind.BOOL:
         return None if isinstance(value, bool) else f"{name}: must be true or false, got {value!r}"
-    if spec.kind is ParameterKind.STRING:
-        if not isinstance(value, str):
-            return f"{name}: must be a string, got {value!r}"
-        if name == "map" and not value:
-            return f"{name}: must name a map file, got an empty string"
-        if name == "frame_prefix" and any(c.isspace() for c in value):
-            return f"{name}: must not contain white space, got {value!r}"
-        return None
-    return _components_problem(name, value, known_components)
+    if not isinstance(value, str):
+        return f"{name}: must be a string, got {value!r}"
+    if name == "map" and not value:
+        return f"{name}: must name a map file, got an empty string"
+    if name == "frame_prefix" and any(c.isspace() for c in value):
+        return f"{name}: must not contain white space, got {value!r}"
+    return None
 
 
 def _range_problem(spec: ParameterSpec, number: float) -> str | None:
     if spec.low is not None and spec.high is not None and not spec.low <= number <= spec.high:
         return f"{spec.name}: must be within {_number(spec.low)}..{_number(spec.high)}, got {_number(number)}"
-    return None
-
-
-def _components_problem(name: str, value: object, known: Collection[str]) -> str | None:
-    if not isinstance(value, Sequence) or isinstance(value, str) or not all(isinstance(v, str) for v in value):
-        return f"{name}: must be a list of component names, got {value!r}"
-    unknown = sorted(set(value) - set(known))
-    if unknown:
-        return f"{name}: unknown component {', '.join(map(repr, unknown))} (known: {', '.join(sorted(known))})"
     return None
 
 

@@ -12,16 +12,14 @@ from world_description.power import load_power_figures
 
 POWER = load_power_figures()
 SPECS = {s.name: s for s in parameter_specs(POWER.battery_capacity_mwh)}
-KNOWN = frozenset(POWER.components_mwh_per_h)
 
 
 def problem(name: str, value: object) -> str | None:
-    return parameter_problem(SPECS[name], value, KNOWN)
+    return parameter_problem(SPECS[name], value)
 
 
 @pytest.mark.parametrize(("name", "value", "says"), [
-    ("enabled_components", ["lidar", "sonar"], "enabled_components: unknown component 'sonar'"),
-    ("enabled_components", "lidar", "enabled_components: must be a list of component names"),
+    ("map", 3, "map: must be a string, got 3"),
     ("battery_mwh", 999999.0, "battery_mwh: must be within -1..180000, got 999999"),
     ("battery_mwh", -0.5, "battery_mwh: must be -1 (full) or within 0..180000 mWh, got -0.5"),
     ("battery_mwh", math.nan, "battery_mwh: must be finite"),
@@ -42,7 +40,6 @@ def test_bad_values_are_refused_by_name(name: str, value: object, says: str) -> 
 
 
 @pytest.mark.parametrize(("name", "value"), [
-    ("enabled_components", []), ("enabled_components", ["lidar", "kinect", "laserscan_nodelet", "amcl"]),
     ("battery_mwh", FULL_BATTERY), ("battery_mwh", 0.0), ("battery_mwh", POWER.battery_capacity_mwh),
     ("real_time_factor", 0.0), ("real_time_factor", 10.0), ("seed", 0), ("perturbations_enabled", False),
     ("map", "some/map.json"), ("frame_prefix", "robot1/"), ("start_waypoint", ""),
@@ -54,7 +51,8 @@ def test_good_values_pass(name: str, value: object) -> None:
 def test_what_cannot_change_at_run_time_is_read_only() -> None:
     read_only = {name for name, spec in SPECS.items() if spec.read_only}
     assert read_only == {"map", "seed", "start_waypoint", "battery_mwh", "perturbations_enabled", "frame_prefix"}
-    assert not SPECS["real_time_factor"].read_only and not SPECS["enabled_components"].read_only
+    assert not SPECS["real_time_factor"].read_only
+    assert "enabled_components" not in SPECS, "what runs follows the components' lifecycle states"
 
 
 def test_numbers_have_ranges_for_their_descriptors() -> None:

@@ -1,0 +1,52 @@
+"""When a driver gives its device up: an active driver whose device has sent nothing for
+`timeout_s` of simulated time (2 s by default) goes offline, as a real driver does when its
+sensor stops answering.
+
+Silence is counted from the last reading or from the activation, whichever is later, so a
+driver just activated gives its device time to start. It must also have lasted `min_wall_s`
+of wall time: at a high real-time factor 2 s of simulated time pass in a fraction of a wall
+second, and a delivery delay of the middleware (the simulator learning of the activation, a
+loaded machine) must not look like a dead device. Pure: the node passes both clocks' times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+DEVICE_TIMEOUT_S = 2.0
+MIN_WALL_S = 0.5
+
+
+@dataclass
+class SilenceWatch:
+    timeout_s: float = DEVICE_TIMEOUT_S
+    min_wall_s: float = MIN_WALL_S
+    _since_sim_s: float | None = None  # None: not watching (the driver is not active)
+    _since_wall_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.timeout_s > 0 or self.min_wall_s < 0:
+            raise ValueError(f"a silence watch needs timeout_s > 0 and min_wall_s >= 0, "
+                             f"got {self.timeout_s!r} and {self.min_wall_s!r}")
+
+    def start(self, sim_s: float, wall_s: float) -> None:
+        """Start watching (the driver was activated)."""
+        self._since_sim_s, self._since_wall_s = sim_s, wall_s
+
+    def stop(self) -> None:
+        """Stop watching (deactivated, or gone offline)."""
+        self._since_sim_s = None
+
+    def heard(self, sim_s: float, wall_s: float) -> None:
+        """A reading arrived."""
+        if self._since_sim_s is not None:
+            self._since_sim_s, self._since_wall_s = max(self._since_sim_s, sim_s), wall_s
+
+    def silent_for(self, sim_s: float, wall_s: float) -> float | None:
+        """The simulated seconds of silence when they amount to giving up, else None."""
+        if self._since_sim_s is None:
+            return None
+        quiet = sim_s - self._since_sim_s
+        if quiet >= self.timeout_s and wall_s - self._since_wall_s >= self.min_wall_s:
+            return quiet
+        return None
