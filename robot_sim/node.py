@@ -1,7 +1,11 @@
 """robot_sim as an rclpy node: a thin wrapper that steps the pure simulation faster than real
 time and publishes its readings. Conversions are in robot_sim.ros_conversions, parameter rules
-in robot_sim.ros_parameters, QoS profiles in robot_sim.ros_qos; the README's "The simulator as a
+in robot_sim.ros_parameters, QoS profiles in ros_interfaces.qos; the README's "The simulator as a
 ROS 2 node" lists the topics, frames, QoS and parameters.
+
+What runs follows the components themselves, as hardware follows its drivers: a device senses
+(and every component draws its enabled power) only while the component is active and alive, as
+robot_sim.component_states judges it from `<component>/transition_event` and `heartbeat`.
 
 Topic and service names are relative (so `-r __ns:=/robot1` namespaces a robot), except /clock,
 /tf and /tf_static, which are global as ROS tools expect them.
@@ -10,7 +14,6 @@ Topic and service names are relative (so `-r __ns:=/robot1` namespaces a robot),
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -19,19 +22,24 @@ from typing import Any
 import rclpy
 from builtin_interfaces.msg import Time
 from coadapt_msgs.msg import Collision as CollisionMsg
-from coadapt_msgs.msg import MarkerDetectionArray, Perturbation
+from coadapt_msgs.msg import Heartbeat, LightingStatus, MarkerDetectionArray, Perturbation, PerturbationEvent
 from coadapt_msgs.srv import InjectPerturbation
 from geometry_msgs.msg import PoseStamped, Twist
+from lifecycle_msgs.msg import TransitionEvent
 from nav_msgs.msg import Odometry as OdometryMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, LaserScan
 from tf2_msgs.msg import TFMessage
 
+from robot_sim.component_states import ComponentStates
+from robot_sim.devices import DEVICE_TOPICS
+from robot_sim.lighting import dark_edges
 from robot_sim.mission import start_pose
 from robot_sim.observations import Pose
 from robot_sim.perturbations import PerturbationError, apply_perturbation
@@ -40,6 +48,7 @@ from robot_sim.ros_conversions import (
     Frames,
     battery_message,
     collision_message,
+    lighting_message,
     markers_message,
     odom_transform,
     odometry_message,
@@ -52,6 +61,8 @@ from robot_sim.ros_covariance import OdometryCovariance
 from robot_sim.ros_parameters import FULL_BATTERY, ParameterKind, ParameterSpec, parameter_problem, parameter_specs
 from robot_sim.simulation import Simulation
 from ros_interfaces import qos as ros_qos
+from ros_interfaces.heartbeat import HEARTBEAT_TOPIC, HeartbeatPublisher
+from ros_interfaces.node_main import ros_environment_defaults
 from world_description import MapError, load_map
 from world_description.power import load_power_figures
 from world_description.resources import default_map_path
@@ -59,11 +70,16 @@ from world_description.resources import default_map_path
 TIMER_PERIOD_S = 0.005
 MAX_STEPS_PER_TICK = 40
 BATTERY_PERIOD_NS = 1_000_000_000
+LIGHTS_PERIOD_NS = 1_000_000_000
 PERTURBATION_FRAMES = ("", "map")  # x, y of a perturbation are map coordinates
+HANDLED_BY = "robot_sim"
+# rcl_lifecycle publishes ~/transition_event with rcl's default publisher options (measured: reliable,
+# volatile, keep the last 10): a subscriber asking for the same matches it.
+TRANSITION_EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                                  durability=DurabilityPolicy.VOLATILE)
 
 _TYPES = {ParameterKind.STRING: ParameterType.PARAMETER_STRING, ParameterKind.INTEGER: ParameterType.PARAMETER_INTEGER,
-          ParameterKind.DOUBLE: ParameterType.PARAMETER_DOUBLE, ParameterKind.BOOL: ParameterType.PARAMETER_BOOL,
-          ParameterKind.STRING_ARRAY: ParameterType.PARAMETER_STRING_ARRAY}
+          ParameterKind.DOUBLE: ParameterType.PARAMETER_DOUBLE, ParameterKind.BOOL: ParameterType.PARAMETER_BOOL}
 
 
 class ParameterError(ValueError):
@@ -84,7 +100,6 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
     def __init__(self, **node_options: Any) -> None:
         super().__init__("robot_sim", **node_options)
         power = load_power_figures()
-        self.known_components = frozenset(power.components_mwh_per_h)
         self.specs = {s.name: s for s in parameter_specs(power.battery_capacity_mwh)}
         values = self._declare_parameters()
         self.frames = Frames(prefix=values["frame_prefix"])
@@ -98,7 +113,6 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         battery = values["battery_mwh"]
         self.sim = Simulation(world, start, seed=values["seed"], power=power,
                               battery_mwh=None if battery == FULL_BATTERY else battery)
-        self.sim.set_enabled(set(values["enabled_components"]))
         self.rtf = values["real_time_factor"]
         self.perturbations_enabled = values["perturbations_enabled"]
         self.covariance = OdometryCovariance(self.sim.params.robot.odometry_alphas)
@@ -110,24 +124,38 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.odom_pub = self.create_publisher(OdometryMsg, "odom", ros_qos.state_qos())
         self.battery_pub = self.create_publisher(BatteryState, "battery_state", ros_qos.state_qos())
         self.truth_pub = self.create_publisher(PoseStamped, "ground_truth/pose", ros_qos.sensor_data_qos())
-        self.lidar_pub = self.create_publisher(LaserScan, "lidar/scan", ros_qos.sensor_data_qos())
-        self.kinect_pub = self.create_publisher(LaserScan, "kinect/depth_scan", ros_qos.sensor_data_qos())
-        self.markers_pub = self.create_publisher(MarkerDetectionArray, "camera/markers", ros_qos.sensor_data_qos())
+        self.lidar_pub = self.create_publisher(LaserScan, DEVICE_TOPICS["lidar"], ros_qos.sensor_data_qos())
+        self.kinect_pub = self.create_publisher(LaserScan, DEVICE_TOPICS["kinect"], ros_qos.sensor_data_qos())
+        self.camera_pub = self.create_publisher(MarkerDetectionArray, DEVICE_TOPICS["camera"],
+                                                ros_qos.sensor_data_qos())
         self.collision_pub = self.create_publisher(CollisionMsg, "collisions", ros_qos.event_qos())
+        self.lights_pub = self.create_publisher(LightingStatus, "building/lights", ros_qos.latched_qos())
+        self.events_pub = self.create_publisher(PerturbationEvent, "perturbation_events", ros_qos.event_qos())
         self.create_subscription(Twist, "cmd_vel", self._on_cmd_vel, ros_qos.command_qos())
-        self.create_subscription(Perturbation, "perturbation", self._on_perturbation, ros_qos.command_qos())
+        if self.perturbations_enabled:
+            self.create_subscription(Perturbation, "perturbation", self._on_perturbation, ros_qos.command_qos())
         self.create_service(InjectPerturbation, "inject_perturbation", self._on_inject)
         self.tf_static_pub.publish(sensor_transforms(SENSOR_MOUNTS, self.sim.time_ns, self.frames))
+
+        self.components = ComponentStates(self.sim.components)
+        namespace = self.get_namespace().rstrip("/")
+        self._component_of_node = {f"{namespace}/{name}": name for name in self.components.names}
+        for name in self.components.names:
+            self.create_subscription(TransitionEvent, f"{name}/transition_event", self._on_transition(name),
+                                     TRANSITION_EVENT_QOS)
+        self.create_subscription(Heartbeat, HEARTBEAT_TOPIC, self._on_heartbeat, ros_qos.heartbeat_qos())
+        self.heartbeat = HeartbeatPublisher(self)
 
         self._published: dict[str, float] = {}
         self._collisions_sent = 0
         self._next_battery_ns = 0
+        self._next_lights_ns = 0
         self._wall_start = time.monotonic()
         self._sim_start = self.sim.time_s
         self.create_timer(TIMER_PERIOD_S, self._tick)
         self.get_logger().info(
-            f"simulating {world.name} from {start_name} at {self.rtf:g}x real time; "
-            f"enabled: {', '.join(sorted(self.sim.enabled)) or 'nothing'}")
+            f"simulating {world.name} from {start_name} at {self.rtf:g}x real time; following the components "
+            f"{', '.join(self.components.names)}")
 
     # ---- parameters, commands, perturbations ------------------------------------------------
 
@@ -140,20 +168,16 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         values: dict[str, Any] = {}
         for name, spec in self.specs.items():
             try:
-                if spec.kind is ParameterKind.STRING_ARRAY:
-                    value = self.declare_parameter(name, Parameter.Type.STRING_ARRAY, _descriptor(spec)).value
-                    value = [] if value is None else list(value)
-                else:
-                    value = self.declare_parameter(name, defaults[name], _descriptor(spec)).value
+                value = self.declare_parameter(name, defaults[name], _descriptor(spec)).value
             except InvalidParameterTypeException:
                 raise ParameterError(self._type_problem(spec)) from None
             except ParameterException:  # out of the descriptor's range: say it our way
                 given = self._override(name)
-                problem = parameter_problem(spec, given, self.known_components) if given is not None else None
+                problem = parameter_problem(spec, given) if given is not None else None
                 raise ParameterError(problem or f"{name}: value not accepted") from None
             if spec.kind is ParameterKind.DOUBLE and isinstance(value, int) and not isinstance(value, bool):
                 value = float(value)
-            problem = parameter_problem(spec, value, self.known_components)
+            problem = parameter_problem(spec, value)
             if problem is not None:
                 raise ParameterError(problem)
             values[name] = value
@@ -174,16 +198,13 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             spec = self.specs.get(p.name)
             if spec is None:
                 continue  # use_sim_time and the like are rclpy's
-            value = [] if spec.kind is ParameterKind.STRING_ARRAY and p.value is None else p.value
-            problem = parameter_problem(spec, value, self.known_components)
+            problem = parameter_problem(spec, p.value)
             if problem is not None:
                 return SetParametersResult(successful=False, reason=problem)
         for p in parameters:
             if p.name == "real_time_factor":
                 self.rtf = float(p.value)
                 self._wall_start, self._sim_start = time.monotonic(), self.sim.time_s
-            elif p.name == "enabled_components":
-                self.sim.set_enabled(set(p.value or []))
         return SetParametersResult(successful=True)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
@@ -203,21 +224,51 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         except PerturbationError as exc:
             return False, str(exc)
         self.get_logger().info(f"perturbation at t={self.sim.time_s:.2f} s: {done}")
+        if msg.kind in (Perturbation.LIGHTS_OFF, Perturbation.LIGHTS_ON):
+            self._publish_lights()
         return True, done
 
-    def _on_perturbation(self, msg: Perturbation) -> None:
+    def _answer(self, msg: Perturbation) -> tuple[bool, str]:
+        """Apply or reject one perturbation, log a rejection, and say so on perturbation_events."""
         accepted, message = self._perturb(msg)
         if not accepted:
             self.get_logger().warning(f"rejected perturbation {msg.kind!r}: {message}")
+        event = PerturbationEvent(perturbation=msg, accepted=accepted, message=message, handled_by=HANDLED_BY)
+        event.header.stamp = time_msg(self.sim.time_ns)
+        self.events_pub.publish(event)
+        return accepted, message
+
+    def _on_perturbation(self, msg: Perturbation) -> None:
+        if msg.kind == Perturbation.NODE_KILL:
+            return  # the runner's: it answers for it
+        self._answer(msg)
 
     def _on_inject(self, request: Any, response: Any) -> Any:
-        response.accepted, response.message = self._perturb(request.perturbation)
-        if response.accepted:
-            response.applied_at = time_msg(self.sim.time_ns)
-        else:
-            response.applied_at = Time()
-            self.get_logger().warning(f"rejected perturbation {request.perturbation.kind!r}: {response.message}")
+        response.accepted, response.message = self._answer(request.perturbation)
+        response.applied_at = time_msg(self.sim.time_ns) if response.accepted else Time()
         return response
+
+    # ---- the components' states -----------------------------------------------------------------
+
+    def _on_transition(self, component: str) -> Any:
+        def callback(msg: TransitionEvent) -> None:
+            self.components.transition(component, msg.goal_state.label, time.time())
+        return callback
+
+    def _on_heartbeat(self, msg: Heartbeat) -> None:
+        component = self._component_of_node.get(msg.node)
+        if component is not None:
+            sent = msg.wall_stamp.sec + msg.wall_stamp.nanosec * 1e-9
+            self.components.beat(component, msg.instance_id, msg.state_label, msg.dying, sent, time.time())
+
+    def _follow_components(self) -> None:
+        enabled = self.components.enabled(time.time())
+        if enabled != self.sim.enabled:
+            self.sim.set_enabled(enabled)
+            self.get_logger().info(f"t={self.sim.time_s:.2f} s: running {', '.join(sorted(enabled)) or 'nothing'}")
+
+    def say_goodbye(self) -> None:
+        self.heartbeat.say_goodbye()
 
     # ---- stepping and publishing --------------------------------------------------------------
 
@@ -227,6 +278,7 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             steps = min(MAX_STEPS_PER_TICK, int((target - self.sim.time_s) / self.sim.params.dt_s))
         else:
             steps = MAX_STEPS_PER_TICK
+        self._follow_components()
         for _ in range(max(0, steps)):
             if not self.context.ok():
                 return  # shutting down (SIGINT/SIGTERM): publishers are gone
@@ -255,9 +307,9 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             if reading is not None and self._published.get(name) != reading.stamp_s:
                 self._published[name] = reading.stamp_s
                 pub.publish(scan_message(reading, frames.sensor(name), rate))
-        if readings.markers is not None and self._published.get("markers") != readings.markers.stamp_s:
-            self._published["markers"] = readings.markers.stamp_s
-            self.markers_pub.publish(markers_message(readings.markers, frames.sensor("camera")))
+        if readings.markers is not None and self._published.get("camera") != readings.markers.stamp_s:
+            self._published["camera"] = readings.markers.stamp_s
+            self.camera_pub.publish(markers_message(readings.markers, frames.sensor("camera")))
         while self._collisions_sent < len(sim.collisions):
             self.collision_pub.publish(collision_message(sim.collisions[self._collisions_sent], frames.map))
             self._collisions_sent += 1
@@ -265,10 +317,19 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             self._next_battery_ns = now + BATTERY_PERIOD_NS
             battery = sim.battery
             self.battery_pub.publish(battery_message(battery.charge_mwh, battery.figures.battery_capacity_mwh, now))
+        if now >= self._next_lights_ns:
+            self._publish_lights()
+
+    def _publish_lights(self) -> None:
+        """The building's light feed: at once when it changes, and once a second of sim time."""
+        now = self.sim.time_ns
+        self._next_lights_ns = now + LIGHTS_PERIOD_NS
+        off = self.sim.world.lighting.off()
+        self.lights_pub.publish(lighting_message(off, dark_edges(self.sim.world.map, off), now, self.frames.map))
 
 
 def main(argv: list[str] | None = None) -> int:
-    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")  # DDS stays on this machine
+    ros_environment_defaults()  # DDS stays on this machine
     rclpy.init(args=argv if argv is not None else sys.argv)
     node: SimulatorNode | None = None
     try:
@@ -281,6 +342,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     finally:
         if node is not None:
+            if rclpy.ok():
+                node.say_goodbye()
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -18,8 +18,9 @@ from dataclasses import dataclass
 
 from builtin_interfaces.msg import Time
 from coadapt_msgs.msg import Collision as CollisionMsg
+from coadapt_msgs.msg import Edge as EdgeMsg
+from coadapt_msgs.msg import LightingStatus, MarkerDetectionArray
 from coadapt_msgs.msg import MarkerDetection as MarkerDetectionMsg
-from coadapt_msgs.msg import MarkerDetectionArray
 from geometry_msgs.msg import PoseStamped, Quaternion, TransformStamped
 from nav_msgs.msg import Odometry as OdometryMsg
 from sensor_msgs.msg import BatteryState, LaserScan
@@ -27,6 +28,7 @@ from tf2_msgs.msg import TFMessage
 
 from robot_sim.observations import Collision, MarkerObservation, Odometry, Pose
 from robot_sim.observations import LaserScan as Scan
+from world_description.model import Edge
 
 NANOSECONDS_PER_SECOND = 1_000_000_000
 NOMINAL_VOLTAGE_V = 14.8
@@ -104,6 +106,14 @@ def markers_message(observation: MarkerObservation, frame: str) -> MarkerDetecti
                                          bearing_rad=float(d.bearing_rad))
                       for d in observation.detections]
     msg.illuminance_lux = float(observation.illuminance_lux)
+    return msg
+
+
+def lighting_message(lights_off: Iterable[str], dark_edges: Iterable[Edge], stamp_ns: int,
+                     frame: str) -> LightingStatus:
+    msg = LightingStatus(lights_off=list(lights_off), dark_edges=[EdgeMsg(a=e.a, b=e.b) for e in dark_edges])
+    msg.header.stamp = time_msg(stamp_ns)
+    msg.header.frame_id = frame
     return msg
 
 

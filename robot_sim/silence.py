@@ -3,7 +3,9 @@
 sensor stops answering.
 
 Silence is counted from the last reading or from the activation, whichever is later, so a
-driver just activated gives its device time to start. It must also have lasted `min_wall_s`
+driver just activated gives its device time to start; a driver activated before its simulated
+clock started (sim time 0: no /clock yet) counts from the first time it reads. It must also
+have lasted `min_wall_s`
 of wall time: at a high real-time factor 2 s of simulated time pass in a fraction of a wall
 second, and a delivery delay of the middleware (the simulator learning of the activation, a
 loaded machine) must not look like a dead device. Pure: the node passes both clocks' times.
@@ -21,7 +23,8 @@ MIN_WALL_S = 0.5
 class SilenceWatch:
     timeout_s: float = DEVICE_TIMEOUT_S
     min_wall_s: float = MIN_WALL_S
-    _since_sim_s: float | None = None  # None: not watching (the driver is not active)
+    _watching: bool = False
+    _since_sim_s: float | None = None  # None: the clock had not started when watching began
     _since_wall_s: float = 0.0
 
     def __post_init__(self) -> None:
@@ -31,22 +34,30 @@ class SilenceWatch:
 
     def start(self, sim_s: float, wall_s: float) -> None:
         """Start watching (the driver was activated)."""
-        self._since_sim_s, self._since_wall_s = sim_s, wall_s
+        self._watching = True
+        self._since_sim_s, self._since_wall_s = (sim_s if sim_s > 0 else None), wall_s
 
     def stop(self) -> None:
         """Stop watching (deactivated, or gone offline)."""
-        self._since_sim_s = None
+        self._watching = False
+
+    def _from(self, sim_s: float, wall_s: float) -> float | None:
+        if self._since_sim_s is None and sim_s > 0:
+            self._since_sim_s, self._since_wall_s = sim_s, wall_s  # the clock has just started
+        return self._since_sim_s
 
     def heard(self, sim_s: float, wall_s: float) -> None:
         """A reading arrived."""
-        if self._since_sim_s is not None:
-            self._since_sim_s, self._since_wall_s = max(self._since_sim_s, sim_s), wall_s
+        since = self._from(sim_s, wall_s)
+        if self._watching and since is not None:
+            self._since_sim_s, self._since_wall_s = max(since, sim_s), wall_s
 
     def silent_for(self, sim_s: float, wall_s: float) -> float | None:
         """The simulated seconds of silence when they amount to giving up, else None."""
-        if self._since_sim_s is None:
+        since = self._from(sim_s, wall_s)
+        if not self._watching or since is None:
             return None
-        quiet = sim_s - self._since_sim_s
+        quiet = sim_s - since
         if quiet >= self.timeout_s and wall_s - self._since_wall_s >= self.min_wall_s:
             return quiet
         return None

@@ -1,7 +1,9 @@
-"""The robot_sim node in its own process, over DDS: the clock and every powered sensor faster
-than real time with stamps that never go back, odometry with TF, driving on cmd_vel,
-perturbations by service and by topic, collisions, namespacing, and bad input (parameters at
-start-up and at run time, messages) refused by name while the node keeps running."""
+"""The robot_sim node in its own process, over DDS: the clock and every device faster than real
+time with stamps that never go back, odometry with TF, driving on cmd_vel, perturbations by
+service and by topic, collisions, namespacing, and bad input (parameters at start-up and at run
+time, messages) refused by name while the node keeps running. The devices run because their
+real driver nodes, hosted in the test process, are active (test_robot_components.py starts
+them as processes and switches them)."""
 
 from __future__ import annotations
 
@@ -13,7 +15,7 @@ from collections.abc import Callable
 from typing import Any
 
 import pytest
-from coadapt_msgs.msg import Collision, MarkerDetectionArray, Perturbation
+from coadapt_msgs.msg import Collision, MarkerDetectionArray, Perturbation, PerturbationEvent
 from coadapt_msgs.srv import InjectPerturbation
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
@@ -27,10 +29,11 @@ from tf2_msgs.msg import TFMessage
 
 from robot_sim.ros_conversions import time_ns
 from ros_interfaces import qos as ros_qos
+from tests.integration.robot_parts import activate, host_drivers, start_sim
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
 
 TIMEOUT_S = 30.0
-SENSORS = "enabled_components:=[lidar,kinect,camera,headlamp]"
+DEVICES = ("lidar", "kinect", "camera", "headlamp")
 
 # name -> (type, topic relative to the robot's namespace, QoS helper)
 TOPICS: dict[str, tuple[Any, str, Callable[[], Any]]] = {
@@ -39,22 +42,16 @@ TOPICS: dict[str, tuple[Any, str, Callable[[], Any]]] = {
     "tf": (TFMessage, "/tf", ros_qos.tf_qos),
     "tf_static": (TFMessage, "/tf_static", ros_qos.tf_static_qos),
     "truth": (PoseStamped, "ground_truth/pose", ros_qos.sensor_data_qos),
-    "lidar": (LaserScan, "lidar/scan", ros_qos.sensor_data_qos),
-    "kinect": (LaserScan, "kinect/depth_scan", ros_qos.sensor_data_qos),
-    "markers": (MarkerDetectionArray, "camera/markers", ros_qos.sensor_data_qos),
+    "lidar": (LaserScan, "device/lidar/scan", ros_qos.sensor_data_qos),
+    "kinect": (LaserScan, "device/kinect/depth", ros_qos.sensor_data_qos),
+    "markers": (MarkerDetectionArray, "device/camera/image", ros_qos.sensor_data_qos),
     "battery": (BatteryState, "battery_state", ros_qos.state_qos),
     "collisions": (Collision, "collisions", ros_qos.event_qos),
 }
 
 
 def start_node(ros: RosTest, *params: str, rtf: str = "10.0", remaps: tuple[str, ...] = ()) -> ChildProcess:
-    argv = ["robot_sim", "--ros-args", "-p", f"real_time_factor:={rtf}", "-p", "start_waypoint:=w11",
-            "-p", SENSORS, "-p", "perturbations_enabled:=true"]
-    for p in params:
-        argv += ["-p", p]
-    for r in remaps:
-        argv += ["-r", r]
-    return ros.start("robot_sim.node:main", name="robot_sim", argv=argv)
+    return start_sim(ros, *params, rtf=rtf, remaps=remaps)
 
 
 def stamp_of(msg: Any) -> int:
@@ -125,9 +122,14 @@ def test_node_publishes_drives_and_takes_perturbations(ros: RosTest, rclpy_conte
 
     node = spinner.add_node(rclpy.create_node("coadapt_test_probe", context=rclpy_context))
     listener = Listener(node)
+    events: list[Any] = []
+    node.create_subscription(PerturbationEvent, "/perturbation_events", events.append, ros_qos.event_qos())
     cmd_vel = node.create_publisher(Twist, "/cmd_vel", ros_qos.command_qos())
     client = node.create_client(InjectPerturbation, "/inject_perturbation")
+    host_drivers(spinner, DEVICES)
     sim = start_node(ros)
+    assert wait_until(lambda: listener.has("clock"), TIMEOUT_S), ros.logs()
+    activate(node, DEVICES)
     assert wait_until(lambda: listener.has("clock", "lidar", "kinect", "markers", "truth", "battery", "odom",
                                            "tf", "tf_static"), TIMEOUT_S), \
         f"topics missing: {sorted(listener.latest)}\n{ros.logs()}"
@@ -173,6 +175,8 @@ def test_node_publishes_drives_and_takes_perturbations(ros: RosTest, rclpy_conte
     assert reply.accepted, reply.message
     failed_at = time_ns(reply.applied_at) / 1e9
     assert failed_at > 0
+    assert wait_until(lambda: bool(events), TIMEOUT_S), "an injected perturbation is on perturbation_events too"
+    assert (events[0].accepted, events[0].handled_by, events[0].perturbation.target) == (True, "robot_sim", "lidar")
     assert wait_until(lambda: listener.stamp("kinect") > failed_at + 2.0, TIMEOUT_S)
     assert listener.stamp("lidar") <= failed_at
 
@@ -200,7 +204,10 @@ def test_clock_and_every_stamp_never_go_back(ros: RosTest, rclpy_context: Contex
 
     node = spinner.add_node(rclpy.create_node("coadapt_test_probe", context=rclpy_context))
     listener = Listener(node)
+    host_drivers(spinner, DEVICES)
     sim = start_node(ros, rtf="0.0")
+    assert wait_until(lambda: listener.has("clock"), TIMEOUT_S), ros.logs()
+    activate(node, DEVICES)
     assert wait_until(lambda: listener.count("clock") >= 3000 and listener.count("lidar") >= 100,
                       TIMEOUT_S * 2), f"{ {n: listener.count(n) for n in TOPICS} }\n{ros.logs()}"
     assert ros.stop(sim) == 0, ros.logs()
@@ -276,7 +283,10 @@ def test_namespaced_robot_and_run_time_parameters(ros: RosTest, rclpy_context: C
     listener = Listener(node, namespace="/robot1")
     client = node.create_client(InjectPerturbation, "/robot1/inject_perturbation")
     parameters = node.create_client(SetParameters, "/robot1/robot_sim/set_parameters")
+    host_drivers(spinner, ["lidar"], namespace="/robot1")
     sim = start_node(ros, "frame_prefix:=robot1/", remaps=("__ns:=/robot1",))
+    assert wait_until(lambda: listener.has("clock"), TIMEOUT_S), ros.logs()
+    activate(node, ["lidar"], namespace="/robot1")
     assert wait_until(lambda: listener.has("clock", "odom", "lidar", "tf_static"), TIMEOUT_S), ros.logs()
     assert listener.get("odom").child_frame_id == "robot1/base_link"
     assert listener.get("lidar").header.frame_id == "robot1/lidar"
@@ -289,9 +299,6 @@ def test_namespaced_robot_and_run_time_parameters(ros: RosTest, rclpy_context: C
     double = ParameterType.PARAMETER_DOUBLE
     negative = set_parameter(parameters, "real_time_factor", ParameterValue(type=double, double_value=-1.0))
     assert not negative.successful and "real_time_factor" in negative.reason
-    sonar = set_parameter(parameters, "enabled_components", ParameterValue(
-        type=ParameterType.PARAMETER_STRING_ARRAY, string_array_value=["lidar", "sonar"]))
-    assert not sonar.successful and "unknown component 'sonar'" in sonar.reason
     fixed = set_parameter(parameters, "battery_mwh", ParameterValue(type=double, double_value=100.0))
     assert not fixed.successful
     slower = set_parameter(parameters, "real_time_factor", ParameterValue(type=double, double_value=2.0))
@@ -300,7 +307,6 @@ def test_namespaced_robot_and_run_time_parameters(ros: RosTest, rclpy_context: C
 
 
 @pytest.mark.parametrize(("param", "says"), [
-    ("enabled_components:=[sonar]", "enabled_components: unknown component 'sonar'"),
     ("battery_mwh:=999999.0", "battery_mwh: must be within -1..180000, got 999999"),
     ("real_time_factor:=-1.0", "real_time_factor: must be within 0..1000, got -1"),
     ("seed:=abc", "seed: must be an integer, got 'abc'"),
@@ -324,4 +330,5 @@ def test_perturbations_are_off_unless_enabled(ros: RosTest, rclpy_context: Conte
     assert client.wait_for_service(timeout_sec=TIMEOUT_S), ros.logs()
     reply = call(client, Perturbation(kind=Perturbation.SENSOR_FAIL, target="lidar"))
     assert not reply.accepted and "perturbations are disabled" in reply.message
+    assert node.count_subscribers("/perturbation") == 0, "the perturbation topic is not even listened to"
     assert ros.stop(sim) == 0, ros.logs()

@@ -22,8 +22,7 @@ def test_environment_is_isolated(ros: RosTest, rclpy_context: Context) -> None:
 def test_killed_node_leaves_no_shm_files(ros: RosTest) -> None:
     """A SIGKILLed participant leaves /dev/shm/fastrtps_* files; the cleanup removes those that no
     live process uses."""
-    sim = ros.start("robot_sim.node:main", name="robot_sim",
-                    argv=["robot_sim", "--ros-args", "-p", "enabled_components:=[lidar]"])
+    sim = ros.start("robot_sim.node:main", name="robot_sim", argv=["robot_sim"])
     assert sim.wait_for_output("simulating", TIMEOUT_S), ros.logs()
     assert wait_until(lambda: bool(shm_in_use(sim.pid)), TIMEOUT_S), "the node never used shared memory"
     used = shm_in_use(sim.pid)

@@ -26,9 +26,9 @@ def test_silence_counts_from_the_activation_then_from_each_reading() -> None:
 
 def test_a_high_real_time_factor_does_not_turn_latency_into_silence() -> None:
     watch = SilenceWatch(timeout_s=2.0, min_wall_s=0.5)
-    watch.start(sim_s=0.0, wall_s=100.0)
-    assert watch.silent_for(3.0, 100.2) is None, "3 s of sim time in 0.2 s of wall time at 15x"
-    assert watch.silent_for(8.0, 100.5) == pytest.approx(8.0)
+    watch.start(sim_s=1.0, wall_s=100.0)
+    assert watch.silent_for(4.0, 100.2) is None, "3 s of sim time in 0.2 s of wall time at 15x"
+    assert watch.silent_for(9.0, 100.5) == pytest.approx(8.0)
 
 
 def test_a_reading_stamped_before_the_activation_does_not_move_it_back() -> None:
@@ -48,3 +48,13 @@ def test_stopped_watch_never_gives_up() -> None:
 def test_bad_settings_are_refused() -> None:
     with pytest.raises(ValueError, match="timeout_s > 0"):
         SilenceWatch(timeout_s=0.0)
+
+
+def test_activated_before_the_clock_started_counts_from_its_first_reading() -> None:
+    """A driver activated before /clock reached it reads sim time 0; the first clock may be far on."""
+    watch = SilenceWatch(timeout_s=2.0, min_wall_s=0.5)
+    watch.start(sim_s=0.0, wall_s=10.0)
+    assert watch.silent_for(0.0, 20.0) is None, "no simulated time has passed"
+    assert watch.silent_for(27.0, 20.1) is None, "the clock just started at 27 s"
+    assert watch.silent_for(28.9, 20.7) is None
+    assert watch.silent_for(29.0, 20.7) == pytest.approx(2.0)

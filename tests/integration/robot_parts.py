@@ -1,0 +1,104 @@
+"""Starting the managed robot's parts in integration tests: the simulator and the component
+processes as children of the test, component nodes hosted in the test process (where a test
+needs devices on but not their processes), and a lifecycle client that changes states by label
+(rclpy 7.1.6 kills a node's spin on an invalid transition by id)."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterable
+from typing import Any
+
+from tests.integration.ros_env import ChildProcess, RosTest, Spinner
+
+TIMEOUT_S = 30.0
+
+# Which process module hosts which components (docs/node-stack.md); `main` of each.
+COMPONENT_MODULES = {
+    "lidar": "robot_sim.components.drivers",
+    "kinect": "robot_sim.components.drivers",
+    "camera": "robot_sim.components.drivers",
+    "headlamp": "robot_sim.components.drivers",
+    "laserscan_nodelet": "robot_sim.components.relays",
+    "marker_recognizer": "robot_sim.components.relays",
+    "amcl": "robot_sim.components.localization",
+    "mrpt": "robot_sim.components.localization",
+    "aruco": "robot_sim.components.localization",
+}
+
+
+def start_sim(ros: RosTest, *params: str, rtf: str = "5.0", remaps: tuple[str, ...] = (),
+              start_waypoint: str = "w11", perturbations: bool = True) -> ChildProcess:
+    argv = ["robot_sim", "--ros-args", "-p", f"real_time_factor:={rtf}", "-p", f"start_waypoint:={start_waypoint}",
+            "-p", f"perturbations_enabled:={'true' if perturbations else 'false'}"]
+    for p in params:
+        argv += ["-p", p]
+    for r in remaps:
+        argv += ["-r", r]
+    return ros.start("robot_sim.node:main", name="robot_sim", argv=argv)
+
+
+def start_component(ros: RosTest, component: str, *params: str) -> ChildProcess:
+    """One component in its own process, as the runner starts it."""
+    argv = [component, "--ros-args", "-r", f"__node:={component}", "-p", f"component:={component}",
+            "-p", "use_sim_time:=true"]
+    for p in params:
+        argv += ["-p", p]
+    return ros.start(f"{COMPONENT_MODULES[component]}:main", name=component, argv=argv)
+
+
+def host_drivers(spinner: Spinner, names: Iterable[str], namespace: str = "") -> list[Any]:
+    """Real driver nodes served by the test's spinner (configured, inactive): the simulator
+    follows their transition events and heartbeats as it would separate processes'."""
+    from rclpy.parameter import Parameter
+
+    from robot_sim.components.drivers import Driver
+
+    drivers = []
+    for name in names:
+        drivers.append(spinner.add_node(Driver(
+            name, context=spinner.context, namespace=namespace or "/",
+            parameter_overrides=[Parameter("component", value=name), Parameter("use_sim_time", value=True)])))
+    return drivers
+
+
+def activate(node: Any, names: Iterable[str], namespace: str = "") -> None:
+    """Activate components through their change_state services, in order, as the executor does."""
+    for name in names:
+        lifecycle = Lifecycle(node, name, namespace)
+        assert lifecycle.wait_ready(), f"{name}: no lifecycle services"
+        assert lifecycle.transition("activate"), f"{name} did not activate"
+
+
+class Lifecycle:
+    """`<component>/change_state` (by label) and `<component>/get_state` from a test node."""
+
+    def __init__(self, node: Any, component: str, namespace: str = "") -> None:
+        from lifecycle_msgs.srv import ChangeState, GetState
+
+        self.component = component
+        self.change = node.create_client(ChangeState, f"{namespace}/{component}/change_state")
+        self.get = node.create_client(GetState, f"{namespace}/{component}/get_state")
+
+    def wait_ready(self, timeout: float = TIMEOUT_S) -> bool:
+        return bool(self.change.wait_for_service(timeout_sec=timeout)
+                    and self.get.wait_for_service(timeout_sec=timeout))
+
+    @staticmethod
+    def _call(client: Any, request: Any) -> Any:
+        done = threading.Event()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _f: done.set())
+        assert done.wait(TIMEOUT_S), f"no answer from {client.srv_name}"
+        return future.result()
+
+    def transition(self, label: str) -> bool:
+        from lifecycle_msgs.msg import Transition
+        from lifecycle_msgs.srv import ChangeState
+
+        return bool(self._call(self.change, ChangeState.Request(transition=Transition(label=label))).success)
+
+    def state(self) -> str:
+        from lifecycle_msgs.srv import GetState
+
+        return str(self._call(self.get, GetState.Request()).current_state.label)
