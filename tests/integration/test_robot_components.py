@@ -283,3 +283,22 @@ def test_the_running_graph_is_the_styles(ros: RosTest, rclpy_context: Context, s
             f"{component} never came up\n{ros.logs()}"
         assert wait_until(lambda: graph(component) == expected(component), TIMEOUT_S), (  # noqa: B023 (waited here)
             component, graph(component), expected(component))
+
+
+@pytest.mark.parametrize(("module", "args", "says"), [
+    ("robot_sim.components.drivers", ["-r", "__node:=sonar", "-p", "component:=sonar"],
+     "component: must be one of lidar, kinect, camera, headlamp, got 'sonar'"),
+    ("robot_sim.components.drivers", ["-r", "__node:=lidar", "-p", "component:=camera"],
+     "component: 'camera' but the node is named 'lidar' (start it with -r __node:=camera)"),
+    ("robot_sim.components.drivers", ["-r", "__node:=lidar", "-p", "component:=3"],
+     "component: must be a string"),
+    ("robot_sim.components.relays", ["-r", "__node:=lidar", "-p", "component:=lidar"],
+     "component: must be one of laserscan_nodelet, marker_recognizer, got 'lidar'"),
+])
+def test_a_component_started_as_something_else_exits_2_with_one_line(ros: RosTest, module: str, args: list[str],
+                                                                      says: str) -> None:
+    child = ros.start(f"{module}:main", name="component", argv=["component", "--ros-args", *args])
+    assert wait_until(lambda: not child.alive(), TIMEOUT_S)
+    assert child.stop() == 2
+    lines = [line for line in child.output().splitlines() if line.strip()]
+    assert len(lines) == 1 and ": error: " in lines[0] and says in lines[0], lines
