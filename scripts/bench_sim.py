@@ -89,40 +89,58 @@ def scan_update_ms(updates: int = 200) -> float:
 
 
 ROS_PROBE = r"""
-import sys, time, rclpy
+import json, sys, time, rclpy
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from coadapt_msgs.msg import MarkerDetectionArray
+from robot_sim.components.drivers import Driver
+from robot_sim.devices import DEVICE_TOPICS
 from ros_interfaces.qos import clock_qos, sensor_data_qos
 rclpy.init()
+executor = SingleThreadedExecutor()
 node = Node("bench_probe")
-counts = {"lidar": 0, "kinect": 0, "markers": 0}
+executor.add_node(node)
+# the devices sense only while their drivers are active and alive: the four drivers, here
+drivers = [Driver(name, parameter_overrides=[Parameter("component", value=name), Parameter("use_sim_time", value=True)])
+           for name in ("lidar", "kinect", "camera", "headlamp")]
+for driver in drivers:
+    executor.add_node(driver)
+counts = {"lidar": 0, "kinect": 0, "camera": 0}
 clock = []
 node.create_subscription(Clock, "/clock", lambda m: clock.append(m.clock.sec + m.clock.nanosec * 1e-9), clock_qos())
-for name, kind, topic in (("lidar", LaserScan, "/lidar/scan"), ("kinect", LaserScan, "/kinect/depth_scan"),
-                          ("markers", MarkerDetectionArray, "/camera/markers")):
-    node.create_subscription(kind, topic, lambda m, n=name: counts.__setitem__(n, counts[n] + 1), sensor_data_qos())
+for name, kind in (("lidar", LaserScan), ("kinect", LaserScan), ("camera", MarkerDetectionArray)):
+    node.create_subscription(kind, DEVICE_TOPICS[name], lambda m, n=name: counts.__setitem__(n, counts[n] + 1),
+                             sensor_data_qos())
 deadline = time.monotonic() + 30
 while not clock and time.monotonic() < deadline:
-    rclpy.spin_once(node, timeout_sec=0.05)
+    executor.spin_once(timeout_sec=0.05)
 if not clock:
     print("{}"); sys.exit(1)
+for driver in drivers:
+    driver.trigger_activate()
+while not all(counts.values()) and time.monotonic() < deadline:
+    executor.spin_once(timeout_sec=0.05)
 start_wall, start_sim = time.monotonic(), clock[-1]
 for k in counts: counts[k] = 0
 while time.monotonic() - start_wall < float(sys.argv[1]):
-    rclpy.spin_once(node, timeout_sec=0.01)
+    executor.spin_once(timeout_sec=0.01)
 wall, simulated = time.monotonic() - start_wall, clock[-1] - start_sim
-import json
 print(json.dumps({"rtf": simulated / wall, "sim_s": simulated, "wall_s": wall,
                   "rates_hz_sim": {k: v / simulated for k, v in counts.items()}}))
-node.destroy_node(); rclpy.try_shutdown()
+executor.shutdown()
+for n in [node, *drivers]:
+    n.destroy_node()
+rclpy.try_shutdown()
 """
 
 
 def ros_rtf(seconds: float) -> dict[str, Any] | None:
-    """The node at full speed (real_time_factor 0) with every sensor on, measured from /clock
-    by a subscriber in another process that also receives every sensor topic."""
+    """The node at full speed (real_time_factor 0) with every device on, measured from /clock
+    by a subscriber in another process that also receives every device topic and hosts the
+    four drivers that switch the devices on."""
     try:
         import rclpy  # noqa: F401
     except ImportError:
@@ -131,7 +149,7 @@ def ros_rtf(seconds: float) -> dict[str, Any] | None:
            "ROS_DOMAIN_ID": os.environ.get("COADAPT_BENCH_DOMAIN", "91")}
     node = subprocess.Popen(
         [sys.executable, "-m", "robot_sim.node", "--ros-args", "-p", "real_time_factor:=0.0",
-         "-p", "enabled_components:=[lidar,kinect,camera,headlamp]", "-p", "start_waypoint:=w11"],
+         "-p", "start_waypoint:=w11"],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         probe = subprocess.run([sys.executable, "-c", ROS_PROBE, str(seconds)], env=env, capture_output=True,
