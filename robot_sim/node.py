@@ -229,10 +229,13 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         return True, done
 
     def _answer(self, msg: Perturbation) -> tuple[bool, str]:
-        """Apply or reject one perturbation, log a rejection, and say so on perturbation_events."""
+        """Apply or reject one perturbation, log a rejection, and say so on perturbation_events
+        (except for node_kill, which the runner answers for)."""
         accepted, message = self._perturb(msg)
         if not accepted:
             self.get_logger().warning(f"rejected perturbation {msg.kind!r}: {message}")
+        if msg.kind == Perturbation.NODE_KILL:
+            return accepted, message
         event = PerturbationEvent(perturbation=msg, accepted=accepted, message=message, handled_by=HANDLED_BY)
         event.header.stamp = time_msg(self.sim.time_ns)
         self.events_pub.publish(event)
