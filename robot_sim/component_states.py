@@ -6,8 +6,11 @@ known lifecycle state is `active` and it is alive: a beat arrived within the tim
 wall time, as the liveness probe judges it). A SIGKILLed process stops beating and so goes off
 after the timeout; a clean stop sends `dying` beats and goes off at once. The state comes from
 `<component>/transition_event` (at once) and from each beat's state label (so a simulator
-started after the components still learns it). Pure: the node converts messages and passes the
-wall-clock times in seconds.
+started after the components still learns it). A beat sent before the latest transition event
+arrived is not taken for the state, as the two topics are not ordered; that compares the beat's
+own wall stamp with the receipt time, one clock as long as the stack runs on one machine (DDS
+discovery is LOCALHOST). Pure: the node converts messages and passes the wall-clock times in
+seconds.
 """
 
 from __future__ import annotations

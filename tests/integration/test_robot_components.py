@@ -155,6 +155,24 @@ def test_a_device_senses_and_draws_only_while_its_components_are_active(
     assert robot.drain_mwh_per_h(after_s=off_at + LATE_MARGIN_S) == pytest.approx(idle, rel=0.1)
 
 
+def test_a_simulator_started_after_its_components_learns_their_states(
+        ros: RosTest, rclpy_context: Context, spinner: Spinner) -> None:
+    """No transition event reaches a simulator that was not there: the beats' state tells it."""
+    import rclpy
+
+    node = spinner.add_node(rclpy.create_node("coadapt_test_probe", context=rclpy_context))
+    robot = Robot(node)
+    scans = Recorder(node, MESSAGE_TYPES["scan"], "/scan", ros_qos.sensor_data_qos())
+    start_component(ros, "lidar")
+    lifecycle = Lifecycle(node, "lidar")
+    assert lifecycle.wait_ready(), ros.logs()
+    assert lifecycle.transition("activate"), ros.logs()
+    start_sim(ros, rtf=RTF)
+    assert wait_until(lambda: scans.count() >= 5, TIMEOUT_S), ros.logs()
+    assert lifecycle.state() == "active", "the driver waited for its device rather than give it up"
+    assert robot.drain_mwh_per_h(after_s=stamp_s(scans.last())) == pytest.approx(expected_drain({"lidar"}), rel=0.1)
+
+
 def test_a_killed_driver_turns_its_device_off(ros: RosTest, rclpy_context: Context, spinner: Spinner) -> None:
     """SIGKILL sends no goodbye: the simulator notices the missing heartbeats (1 s) and stops the
     device's output and its power."""
