@@ -197,6 +197,38 @@ def test_a_killed_driver_turns_its_device_off(ros: RosTest, rclpy_context: Conte
     assert robot.drain_mwh_per_h(after_s=stopped_at + 0.5) == pytest.approx(expected_drain(set()), rel=0.1)
 
 
+def test_a_driver_shut_down_from_active_relays_nothing(ros: RosTest, rclpy_context: Context,
+                                                       spinner: Spinner) -> None:
+    """rclpy leaves a lifecycle publisher enabled when its node shuts down from `active` (as
+    go_offline does): the relay must not go on relaying."""
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from robot_sim.components.drivers import Driver
+
+    node = spinner.add_node(rclpy.create_node("coadapt_test_probe", context=rclpy_context))
+    spinner.add_node(Driver("lidar", context=rclpy_context,
+                            parameter_overrides=[Parameter("component", value="lidar")]))
+    device = node.create_publisher(MESSAGE_TYPES["scan"], f"/{DEVICE_TOPICS['lidar']}", ros_qos.sensor_data_qos())
+    scans = Recorder(node, MESSAGE_TYPES["scan"], "/scan", ros_qos.sensor_data_qos())
+    lifecycle = Lifecycle(node, "lidar")
+    assert lifecycle.wait_ready()
+    assert lifecycle.transition("activate")
+
+    def relayed(label: str) -> Callable[[], bool]:
+        """Publish a reading marked `label` on the device; whether one so marked came out."""
+        def publish_and_look() -> bool:
+            reading = MESSAGE_TYPES["scan"]()
+            reading.header.frame_id = label
+            device.publish(reading)
+            return any(m.header.frame_id == label for m in scans.messages())
+        return publish_and_look
+
+    assert wait_until(relayed("before"), TIMEOUT_S)
+    assert lifecycle.transition("shutdown") and lifecycle.state() == "finalized"
+    assert not wait_until(relayed("after"), 1.0), "relayed after the shutdown"
+
+
 def _lit_edge() -> tuple[str, str]:
     """An edge of the shipped building with lights, lit at the start."""
     building = load_map(default_map_path())
