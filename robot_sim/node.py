@@ -271,7 +271,14 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             self.get_logger().info(f"t={self.sim.time_s:.2f} s: running {', '.join(sorted(enabled)) or 'nothing'}")
 
     def say_goodbye(self) -> None:
-        self.heartbeat.say_goodbye()
+        """The dying beats of a clean stop. rclpy's signal thread shuts the context down on
+        SIGINT and may overtake us between the check and the beats: then they cannot be sent,
+        and the monitors' beat timeout tells instead."""
+        try:
+            self.heartbeat.say_goodbye()
+        except RuntimeError:  # rclpy's RCLError: "publisher's context is invalid"
+            if self.context.ok():
+                raise
 
     # ---- stepping and publishing --------------------------------------------------------------
 

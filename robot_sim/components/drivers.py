@@ -23,8 +23,14 @@ from typing import Any
 
 from rclpy.lifecycle import State, TransitionCallbackReturn
 
-from robot_sim.components.managed_component import ManagedComponent
-from robot_sim.components.relaying import MESSAGE_TYPES, Relay, declare_component, only_topic, style_topics
+from robot_sim.components.relaying import (
+    MESSAGE_TYPES,
+    Relay,
+    RobotComponent,
+    declare_component,
+    only_topic,
+    style_topics,
+)
 from robot_sim.devices import DEVICE_TOPICS
 from robot_sim.silence import SilenceWatch
 from ros_interfaces.node_main import run_node
@@ -33,7 +39,7 @@ DRIVERS = ("lidar", "kinect", "camera", "headlamp")
 WATCH_PERIOD_S = 0.25  # of the node's (sim) clock
 
 
-class Driver(ManagedComponent):
+class Driver(RobotComponent):
     def __init__(self, name: str = "driver", **node_options: Any) -> None:
         super().__init__(name, **node_options)
         self.component = declare_component(self, DRIVERS)

@@ -1,6 +1,7 @@
 """What the drivers and the relays share: which component a process is (its `component`
-parameter, checked against its node name), the message type of each topic of the style, and a
-relay from one topic to another through a lifecycle publisher (so only while active).
+parameter, checked against its node name), the message type of each topic of the style, a
+relay from one topic to another through a lifecycle publisher (so only while active), and a
+clean stop that survives rclpy's own shutdown.
 """
 
 from __future__ import annotations
@@ -27,6 +28,18 @@ MESSAGE_TYPES: dict[str, Any] = {
     "image": MarkerDetectionArray,
     "markers": MarkerDetectionArray,
 }
+
+
+class RobotComponent(ManagedComponent):
+    def say_goodbye(self) -> None:
+        """The dying beats of a clean stop. rclpy's signal thread shuts the context down on
+        SIGINT and may overtake run_node's check: then the beats cannot be sent (the monitors'
+        beat timeout tells instead), and the process still exits 0 rather than with a traceback."""
+        try:
+            super().say_goodbye()
+        except RuntimeError:  # rclpy's RCLError: "publisher's context is invalid"
+            if self.context.ok():
+                raise
 
 
 def declare_component(node: ManagedComponent, choices: Collection[str]) -> str:

@@ -6,12 +6,16 @@ needs devices on but not their processes), and a lifecycle client that changes s
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Iterable
 from typing import Any
 
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner
 
 TIMEOUT_S = 30.0
+ATTEMPT_S = 3.0  # one service call's wait before it is asked again
+GOAL_OF = {"configure": "inactive", "activate": "active", "deactivate": "inactive", "cleanup": "unconfigured",
+           "shutdown": "finalized"}
 
 # Which process module hosts which components (docs/node-stack.md); `main` of each.
 COMPONENT_MODULES = {
@@ -47,9 +51,11 @@ def start_component(ros: RosTest, component: str, *params: str) -> ChildProcess:
     return ros.start(f"{COMPONENT_MODULES[component]}:main", name=component, argv=argv)
 
 
-def host_drivers(spinner: Spinner, names: Iterable[str], namespace: str = "") -> list[Any]:
+def host_drivers(spinner: Spinner, names: Iterable[str], namespace: str = "", use_sim_time: bool = True) -> list[Any]:
     """Real driver nodes served by the test's spinner (configured, inactive): the simulator
-    follows their transition events and heartbeats as it would separate processes'."""
+    follows their transition events and heartbeats as it would separate processes'. Without
+    `use_sim_time` they judge their device's silence on the wall clock and do not take /clock,
+    for tests that run the simulation as fast as it goes."""
     from rclpy.parameter import Parameter
 
     from robot_sim.components.drivers import Driver
@@ -58,7 +64,7 @@ def host_drivers(spinner: Spinner, names: Iterable[str], namespace: str = "") ->
     for name in names:
         drivers.append(spinner.add_node(Driver(
             name, context=spinner.context, namespace=namespace or "/",
-            parameter_overrides=[Parameter("component", value=name), Parameter("use_sim_time", value=True)])))
+            parameter_overrides=[Parameter("component", value=name), Parameter("use_sim_time", value=use_sim_time)])))
     return drivers
 
 
@@ -85,20 +91,39 @@ class Lifecycle:
                     and self.get.wait_for_service(timeout_sec=timeout))
 
     @staticmethod
-    def _call(client: Any, request: Any) -> Any:
+    def _call(client: Any, request: Any, timeout: float = TIMEOUT_S) -> Any:
+        """The response, or None when none came within `timeout`."""
         done = threading.Event()
         future = client.call_async(request)
         future.add_done_callback(lambda _f: done.set())
-        assert done.wait(TIMEOUT_S), f"no answer from {client.srv_name}"
+        if not done.wait(timeout):
+            client.remove_pending_request(future)
+            return None
         return future.result()
 
+    def _retried(self, client: Any, request: Any) -> Any:
+        # Fast DDS may drop the very first responses to a new client ("failed to send response
+        # (timeout)") when the server has not yet matched the client's response reader, though
+        # wait_for_service said ready: ask again.
+        deadline = time.monotonic() + TIMEOUT_S
+        while time.monotonic() < deadline:
+            response = self._call(client, request, ATTEMPT_S)
+            if response is not None:
+                return response
+        raise AssertionError(f"no answer from {client.srv_name}")
+
     def transition(self, label: str) -> bool:
+        """Change state by label; True when it succeeded. A lost answer is checked against the
+        state reached, not retried blindly (a transition is not idempotent)."""
         from lifecycle_msgs.msg import Transition
         from lifecycle_msgs.srv import ChangeState
 
-        return bool(self._call(self.change, ChangeState.Request(transition=Transition(label=label))).success)
+        response = self._call(self.change, ChangeState.Request(transition=Transition(label=label)), ATTEMPT_S)
+        if response is None:
+            return self.state() == GOAL_OF[label] or self.transition(label)
+        return bool(response.success)
 
     def state(self) -> str:
         from lifecycle_msgs.srv import GetState
 
-        return str(self._call(self.get, GetState.Request()).current_state.label)
+        return str(self._retried(self.get, GetState.Request()).current_state.label)

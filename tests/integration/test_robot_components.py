@@ -123,9 +123,8 @@ def test_a_device_senses_and_draws_only_while_its_components_are_active(
     topic = output_of(chain)
     output = Recorder(node, MESSAGE_TYPES[topic], f"/{topic}", ros_qos.sensor_data_qos())
     device = Recorder(node, MESSAGE_TYPES[topic], f"/{DEVICE_TOPICS[chain[0]]}", ros_qos.sensor_data_qos())
-    start_sim(ros, rtf=RTF)
-    for component in chain:
-        start_component(ros, component)
+    sim = start_sim(ros, rtf=RTF)
+    processes = [start_component(ros, component) for component in chain]
     lifecycles = [Lifecycle(node, component) for component in chain]
     assert all(lc.wait_ready() for lc in lifecycles), ros.logs()
     assert wait_until(lambda: all(lc.state() == "inactive" for lc in lifecycles), TIMEOUT_S), ros.logs()
@@ -153,6 +152,8 @@ def test_a_device_senses_and_draws_only_while_its_components_are_active(
     late = [stamp_s(m) for m in output.messages() + device.messages() if stamp_s(m) > off_at + LATE_MARGIN_S]
     assert not late, f"output after the deactivation at {off_at:.2f} s: {late}"
     assert robot.drain_mwh_per_h(after_s=off_at + LATE_MARGIN_S) == pytest.approx(idle, rel=0.1)
+    for child in [*reversed(processes), sim]:
+        assert ros.stop(child) == 0, ros.logs()
 
 
 def test_a_simulator_started_after_its_components_learns_their_states(

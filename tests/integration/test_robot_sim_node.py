@@ -204,7 +204,9 @@ def test_clock_and_every_stamp_never_go_back(ros: RosTest, rclpy_context: Contex
 
     node = spinner.add_node(rclpy.create_node("coadapt_test_probe", context=rclpy_context))
     listener = Listener(node)
-    host_drivers(spinner, DEVICES)
+    # the drivers only switch the devices on here; on sim time they would take thousands of
+    # /clock messages a second in this process as well
+    host_drivers(spinner, DEVICES, use_sim_time=False)
     sim = start_node(ros, rtf="0.0")
     assert wait_until(lambda: listener.has("clock"), TIMEOUT_S), ros.logs()
     activate(node, DEVICES)
