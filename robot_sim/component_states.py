@@ -66,9 +66,7 @@ class ComponentStates:
             if entry.instance_id == instance_id:
                 entry.instance_id, entry.last_beat_s = "", float("-inf")
             return True
-        if instance_id != entry.instance_id:
-            entry.instance_id = instance_id  # a (re)started process: a fresh state
-            entry.state_known_at_s = float("-inf")
+        entry.instance_id = instance_id  # a restarted process is a new instance, beating from now
         entry.last_beat_s = received_s
         # A beat sent before the latest transition event arrived may still carry the state from
         # before it (the two topics are not ordered); the event's state is the newer one.

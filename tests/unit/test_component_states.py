@@ -93,3 +93,12 @@ def test_unknown_components_are_ignored(states: ComponentStates) -> None:
 def test_the_timeout_must_be_positive() -> None:
     with pytest.raises(ValueError, match="timeout_s: must be positive"):
         ComponentStates(["lidar"], timeout_s=0.0)
+
+
+def test_a_restarted_processs_early_beat_does_not_undo_its_activation(states: ComponentStates) -> None:
+    states.beat("lidar", "old", "active", False, sent_s=1.0, received_s=1.0)
+    states.beat("lidar", "old", "active", True, sent_s=1.5, received_s=1.5)
+    states.transition("lidar", "inactive", 3.0)  # the new process configures
+    states.transition("lidar", "active", 3.2)  # and is activated before its first beat reached us
+    states.beat("lidar", "new", "inactive", False, sent_s=3.1, received_s=3.25)
+    assert states.enabled(3.25) == {"lidar"}
