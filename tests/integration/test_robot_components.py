@@ -23,6 +23,7 @@ from robot_sim.components.relaying import MESSAGE_TYPES
 from robot_sim.devices import DEVICE_TOPICS
 from robot_sim.lighting import dark_edges
 from robot_sim.mission import lights_on_edges
+from robot_sim.params import CameraParams
 from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V, time_ns
 from ros_interfaces import qos as ros_qos
 from tests.integration.robot_parts import COMPONENT_MODULES, Lifecycle, start_component, start_sim
@@ -154,6 +155,33 @@ def test_a_device_senses_and_draws_only_while_its_components_are_active(
     assert robot.drain_mwh_per_h(after_s=off_at + LATE_MARGIN_S) == pytest.approx(idle, rel=0.1)
     for child in [*reversed(processes), sim]:
         assert ros.stop(child) == 0, ros.logs()
+
+
+def test_the_headlamp_lights_the_camera_while_active(ros: RosTest, rclpy_context: Context,
+                                                     spinner: Spinner) -> None:
+    """The headlamp has no topics: its lifecycle state switches the lamp (the lux at the lens)
+    and its power."""
+    import rclpy
+
+    node = spinner.add_node(rclpy.create_node("coadapt_test_probe", context=rclpy_context))
+    robot = Robot(node)
+    images = Recorder(node, MESSAGE_TYPES["image"], "/image", ros_qos.sensor_data_qos())
+    start_sim(ros, rtf=RTF)
+    camera, headlamp = Lifecycle(node, "camera"), Lifecycle(node, "headlamp")
+    for component in ("camera", "headlamp"):
+        start_component(ros, component)
+    assert camera.wait_ready() and headlamp.wait_ready(), ros.logs()
+    assert wait_until(lambda: robot.now() > 0.0, TIMEOUT_S), ros.logs()
+    assert camera.transition("activate"), ros.logs()
+    assert wait_until(lambda: images.count() >= 3, TIMEOUT_S), ros.logs()
+    dark_lux = images.last().illuminance_lux
+    assert headlamp.transition("activate"), ros.logs()
+    lamp = CameraParams().headlamp_lux
+    assert wait_until(lambda: images.last().illuminance_lux == pytest.approx(dark_lux + lamp), TIMEOUT_S)
+    lit_at = stamp_s(images.last())
+    assert robot.drain_mwh_per_h(after_s=lit_at) == pytest.approx(expected_drain({"camera", "headlamp"}), rel=0.1)
+    assert headlamp.transition("deactivate"), ros.logs()
+    assert wait_until(lambda: images.last().illuminance_lux == pytest.approx(dark_lux), TIMEOUT_S)
 
 
 def test_a_simulator_started_after_its_components_learns_their_states(
