@@ -50,7 +50,13 @@ class HeartbeatPublisher:
                                           wall_stamp=_wall_stamp()))
 
     def say_goodbye(self) -> None:
-        """Send the `dying` beats of a clean stop and stop beating."""
+        """Send the `dying` beats of a clean stop and stop beating. rclpy's signal handling may
+        shut the context down first (SIGINT races the caller's check): then no beat can go out,
+        the monitors' timeout tells instead, and the process still ends cleanly."""
         self._timer.cancel()
-        for _ in range(DYING_BEATS):
-            self.beat(dying=True)
+        try:
+            for _ in range(DYING_BEATS):
+                self.beat(dying=True)
+        except RuntimeError:  # rclpy's RCLError: "publisher's context is invalid"
+            if self._node.context.ok():
+                raise

@@ -23,14 +23,24 @@ class StartupError(ValueError):
     """A node cannot run with what it was given (a parameter, a map): reported in one line."""
 
 
+def _remapped_node_name(argv: Sequence[str]) -> str:
+    """`X` of `-r __node:=X` on the command line, else the program's file name."""
+    for arg in argv:
+        if arg.startswith("__node:="):
+            return arg.split(":=", 1)[1]
+    return os.path.basename(argv[0]) if argv else "node"
+
+
 def ros_environment_defaults() -> None:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
 
-def run_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None, threads: int = 1) -> int:
+def run_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None, threads: int = 1,
+             prog: str = "") -> int:
     """Initialise rclpy with `argv` (default sys.argv: `--ros-args` and remappings), build the node
     and spin it until shutdown; `threads` > 1 uses a MultiThreadedExecutor (for nodes whose
-    callbacks wait on services or actions). Returns the process exit code."""
+    callbacks wait on services or actions). `prog` names the process in a start-up error (default:
+    the node's name as remapped, else the program). Returns the process exit code."""
     ros_environment_defaults()
     rclpy.init(args=list(argv) if argv is not None else sys.argv)
     node: Node | None = None
@@ -42,7 +52,7 @@ def run_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None, t
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except StartupError as exc:
-        name = node.get_name() if node is not None else os.path.basename(sys.argv[0])
+        name = prog or (node.get_name() if node is not None else _remapped_node_name(sys.argv))
         print(f"{name}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_PARAMETERS
     finally:

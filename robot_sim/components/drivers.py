@@ -23,10 +23,10 @@ from typing import Any
 
 from rclpy.lifecycle import State, TransitionCallbackReturn
 
+from robot_sim.components.managed_component import ManagedComponent
 from robot_sim.components.relaying import (
     MESSAGE_TYPES,
     Relay,
-    RobotComponent,
     declare_component,
     only_topic,
     style_topics,
@@ -39,7 +39,7 @@ DRIVERS = ("lidar", "kinect", "camera", "headlamp")
 WATCH_PERIOD_S = 0.25  # of the node's (sim) clock
 
 
-class Driver(RobotComponent):
+class Driver(ManagedComponent):
     def __init__(self, name: str = "driver", **node_options: Any) -> None:
         super().__init__(name, **node_options)
         self.component = declare_component(self, DRIVERS)

@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 from rclpy.lifecycle import Node as LifecycleNode
+from rclpy.lifecycle import State, TransitionCallbackReturn
 
 from ros_interfaces.heartbeat import HeartbeatPublisher
 
@@ -48,6 +49,14 @@ class ManagedComponent(LifecycleNode):  # type: ignore[misc]  # rclpy is untyped
         self.get_logger().error(f"going offline: {reason}")
         self.trigger_shutdown()
         self.heartbeat.beat()  # say it at once, not at the next tick
+
+    def on_shutdown(self, state: State) -> TransitionCallbackReturn:
+        """Shut down from active: rclpy leaves lifecycle publishers enabled then, so a finalized
+        (offline) component would go on publishing; disable them as a deactivation does."""
+        if state.label == ACTIVE:
+            for entity in self._managed_entities:
+                entity.on_deactivate(state)
+        return super().on_shutdown(state)
 
     def say_goodbye(self) -> None:
         self.heartbeat.say_goodbye()

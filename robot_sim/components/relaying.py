@@ -30,18 +30,6 @@ MESSAGE_TYPES: dict[str, Any] = {
 }
 
 
-class RobotComponent(ManagedComponent):
-    def say_goodbye(self) -> None:
-        """The dying beats of a clean stop. rclpy's signal thread shuts the context down on
-        SIGINT and may overtake run_node's check: then the beats cannot be sent (the monitors'
-        beat timeout tells instead), and the process still exits 0 rather than with a traceback."""
-        try:
-            super().say_goodbye()
-        except RuntimeError:  # rclpy's RCLError: "publisher's context is invalid"
-            if self.context.ok():
-                raise
-
-
 def declare_component(node: ManagedComponent, choices: Collection[str]) -> str:
     """The read-only `component` parameter: one of `choices`, and the node's own name (given by
     `-r __node:=<component>`), so a process cannot answer under one name for another; else

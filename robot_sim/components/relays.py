@@ -16,10 +16,10 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from robot_sim.components.managed_component import ManagedComponent
 from robot_sim.components.relaying import (
     MESSAGE_TYPES,
     Relay,
-    RobotComponent,
     declare_component,
     only_topic,
     style_topics,
@@ -29,7 +29,7 @@ from ros_interfaces.node_main import StartupError, run_node
 RELAYS = ("laserscan_nodelet", "marker_recognizer")
 
 
-class TopicRelay(RobotComponent):
+class TopicRelay(ManagedComponent):
     def __init__(self, name: str = "relay", **node_options: Any) -> None:
         super().__init__(name, **node_options)
         self.component = declare_component(self, RELAYS)
