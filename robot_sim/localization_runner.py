@@ -91,16 +91,17 @@ class LocalizationRunner:
         """Update when one is due (for a caller that ticks faster than the rate); True if it did."""
         if now_s + 1e-9 < self._next_update_s:
             return False
-        self._next_update_s = now_s + self.period_s
         self.update(now_s, odom, scan, markers)
         return True
 
     def update(self, now_s: float, odom: Pose, scan: LaserScan | None = None,
                markers: MarkerObservation | None = None) -> LocalizationEstimate:
         """Predict by the odometry since the last update, correct with the observation of the
-        localizer's kind if it is newer than the last one used, and take the estimate."""
+        localizer's kind if it is newer than the last one used, and take the estimate (for a
+        caller whose own timer keeps the rate; the next `tick` is due a period later)."""
         if self._last_odom is None:
             raise RuntimeError("start the runner before updating it")
+        self._next_update_s = now_s + self.period_s
         self.localizer.predict(self._last_odom, odom, now_s)
         self._last_odom = odom
         if isinstance(self.localizer, ScanLocalizer):

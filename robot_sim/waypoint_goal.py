@@ -176,6 +176,6 @@ class EstimateTracker:
         self._fix, self._fix_s = PoseFix(pose, self.odom), now_s
 
     def pose(self, now_s: float) -> Pose | None:
-        if self._fix is None or self.odom is None or now_s - self._fix_s > self.stale_after_s:
-            return None
+        if self._fix is None or self.odom is None or not 0.0 <= now_s - self._fix_s <= self.stale_after_s:
+            return None  # none, stale, or from before the clock went back (a restarted simulator)
         return self._fix.now(self.odom)

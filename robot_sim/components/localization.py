@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,7 +40,7 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 
 from robot_sim.components.managed_component import ManagedComponent
 from robot_sim.components.messages import (
-    BadMessage,
+    DroppedMessages,
     estimate_message,
     estimate_of,
     markers_of,
@@ -67,7 +66,7 @@ from ros_interfaces.node_main import StartupError, run_node
 
 DEFAULT_NODE_NAME = "localization"
 INITIALPOSE_TOPIC = "initialpose"
-WARN_EVERY_S = 5.0  # a stream of bad messages is logged once in this long (wall time)
+WARN_EVERY_S = 5.0  # "no odometry yet" is logged once in this long (wall time)
 
 __all__ = ["LOST_VARIANCE_M2", "LocalizationComponent", "main"]
 
@@ -117,18 +116,20 @@ class LocalizationComponent(ManagedComponent):
         self._timer: Any = None
 
         topics = self._topics()
-        self.pose_topic = topics["pose"]
-        self.create_subscription(Odometry, topics["odom"], self._guarded(self._on_odom), qos.state_qos())
+        self.pose_topic, observed = topics["pose"], topics["observation"]
+        dropped = DroppedMessages(self.get_logger())
+        self.create_subscription(Odometry, topics["odom"], dropped.guard(topics["odom"], self._on_odom),
+                                 qos.state_qos())
         if self.runner.uses_scans:
-            self.create_subscription(LaserScanMsg, topics["observation"], self._guarded(self._on_scan),
+            self.create_subscription(LaserScanMsg, observed, dropped.guard(observed, self._on_scan),
                                      qos.sensor_data_qos())
         else:
-            self.create_subscription(MarkerDetectionArray, topics["observation"], self._guarded(self._on_markers),
+            self.create_subscription(MarkerDetectionArray, observed, dropped.guard(observed, self._on_markers),
                                      qos.sensor_data_qos())
-        self.create_subscription(PoseWithCovarianceStamped, self.pose_topic, self._guarded(self._on_pose),
-                                 qos.state_qos())
-        self.create_subscription(PoseWithCovarianceStamped, INITIALPOSE_TOPIC, self._guarded(self._on_initialpose),
-                                 qos.state_qos())
+        self.create_subscription(PoseWithCovarianceStamped, self.pose_topic,
+                                 dropped.guard(self.pose_topic, self._on_pose), qos.state_qos())
+        self.create_subscription(PoseWithCovarianceStamped, INITIALPOSE_TOPIC,
+                                 dropped.guard(INITIALPOSE_TOPIC, self._on_initialpose), qos.state_qos())
         self.publisher: Any = None
         self.start()
         self.get_logger().info(f"{component} on {world.name}: {topics['observation']} + {topics['odom']} -> "
@@ -184,15 +185,6 @@ class LocalizationComponent(ManagedComponent):
         self._started = False
 
     # ---- inputs -----------------------------------------------------------------------------------
-
-    def _guarded(self, handle: Callable[[Any], None]) -> Callable[[Any], None]:
-        """`handle`, with a message it cannot use logged (at most every WARN_EVERY_S) and dropped."""
-        def callback(msg: Any) -> None:
-            try:
-                handle(msg)
-            except BadMessage as exc:
-                self.get_logger().warning(f"dropped a bad message: {exc}", throttle_duration_sec=WARN_EVERY_S)
-        return callback
 
     def _on_odom(self, msg: Odometry) -> None:
         self._odom = odometry_pose(msg)

@@ -13,7 +13,9 @@ logs and drops (it never reaches the models).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from coadapt_msgs.msg import MarkerDetectionArray
@@ -26,10 +28,34 @@ from robot_sim.observations import LaserScan, MarkerDetection, MarkerObservation
 from robot_sim.ros_conversions import time_msg, time_ns, yaw_quaternion
 
 MAP_FRAME = "map"
+WARN_EVERY_S = 5.0
 
 
 class BadMessage(ValueError):
     """A message the models cannot use; the text says what is wrong with it."""
+
+
+class DroppedMessages:
+    """Subscription callbacks that drop a BadMessage and log it, at most once every `every_s`
+    (wall time) per topic, so a stream of bad messages is a line per period, not a flood."""
+
+    def __init__(self, logger: Any, every_s: float = WARN_EVERY_S) -> None:
+        self._logger = logger
+        self._every_s = every_s
+        self._warned: dict[str, float] = {}
+        self.count = 0
+
+    def guard(self, topic: str, handle: Callable[[Any], None]) -> Callable[[Any], None]:
+        def callback(msg: Any) -> None:
+            try:
+                handle(msg)
+            except BadMessage as exc:
+                self.count += 1
+                now = time.monotonic()
+                if now - self._warned.get(topic, -math.inf) >= self._every_s:
+                    self._warned[topic] = now
+                    self._logger.warning(f"dropped a bad message on {topic}: {exc} ({self.count} dropped so far)")
+        return callback
 
 
 def stamp_s(msg: LaserScanMsg | MarkerDetectionArray | Odometry | PoseWithCovarianceStamped) -> float:

@@ -39,7 +39,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import LaserScan as LaserScanMsg
 
 from robot_sim.components.managed_component import ManagedComponent
-from robot_sim.components.messages import BadMessage, estimate_of, odometry_pose, scan_of
+from robot_sim.components.messages import DroppedMessages, estimate_of, odometry_pose, scan_of
 from robot_sim.components.parameters import declare
 from robot_sim.observations import LaserScan
 from robot_sim.pose_covariance import says_lost
@@ -54,7 +54,6 @@ DEFAULT_SPEED_MPS = 0.35  # the style's default configuration runs at 0.35 m/s
 CONTROL_PERIOD_S = 0.1
 SCAN_STALE_S = 0.5  # an older scan shows where obstacles were, not where they are
 WAIT_SLICE_S = 0.1  # the execute callback re-checks shutdown this often (wall time)
-WARN_EVERY_S = 5.0
 EXECUTOR_THREADS = 4  # two execute callbacks (a goal and the one preempting it), timer, the rest
 
 
@@ -84,9 +83,12 @@ class NavigationComponent(ManagedComponent):
         self._scan: LaserScan | None = None
         self._running: _Running | None = None
         self.cmd_vel: Any = None
-        self.create_subscription(PoseWithCovarianceStamped, POSE_TOPIC, self._on_pose, qos.state_qos())
-        self.create_subscription(Odometry, ODOM_TOPIC, self._on_odom, qos.state_qos())
-        self.create_subscription(LaserScanMsg, SCAN_TOPIC, self._on_scan, qos.sensor_data_qos())
+        dropped = DroppedMessages(self.get_logger())
+        self.create_subscription(PoseWithCovarianceStamped, POSE_TOPIC, dropped.guard(POSE_TOPIC, self._on_pose),
+                                 qos.state_qos())
+        self.create_subscription(Odometry, ODOM_TOPIC, dropped.guard(ODOM_TOPIC, self._on_odom), qos.state_qos())
+        self.create_subscription(LaserScanMsg, SCAN_TOPIC, dropped.guard(SCAN_TOPIC, self._on_scan),
+                                 qos.sensor_data_qos())
         self._action = ActionServer(self, GoToWaypoint, ACTION_NAME, execute_callback=self._execute,
                                     goal_callback=self._on_goal, cancel_callback=self._on_cancel,
                                     callback_group=ReentrantCallbackGroup())
@@ -143,29 +145,17 @@ class NavigationComponent(ManagedComponent):
     # ---- inputs -----------------------------------------------------------------------------------
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
-        try:
-            pose, covariance = estimate_of(msg)
-        except BadMessage as exc:
-            self.get_logger().warning(f"dropped a bad pose: {exc}", throttle_duration_sec=WARN_EVERY_S)
-            return
+        pose, covariance = estimate_of(msg)
         with self._lock:
             self._tracker.on_estimate(pose, says_lost(covariance), self._now_s())
 
     def _on_odom(self, msg: Odometry) -> None:
-        try:
-            odom = odometry_pose(msg)
-        except BadMessage as exc:
-            self.get_logger().warning(f"dropped bad odometry: {exc}", throttle_duration_sec=WARN_EVERY_S)
-            return
+        odom = odometry_pose(msg)
         with self._lock:
             self._tracker.on_odometry(odom)
 
     def _on_scan(self, msg: LaserScanMsg) -> None:
-        try:
-            scan = scan_of(msg)
-        except BadMessage as exc:
-            self.get_logger().warning(f"dropped a bad scan: {exc}", throttle_duration_sec=WARN_EVERY_S)
-            return
+        scan = scan_of(msg)
         with self._lock:
             self._scan = scan
 
