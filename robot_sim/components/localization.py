@@ -48,6 +48,7 @@ from robot_sim.components.messages import (
     scan_of,
 )
 from robot_sim.components.parameters import as_number, as_seed, as_text, declare, declare_map
+from robot_sim.components.shutdown import shutting_down
 from robot_sim.components.style_topics import StyleTopicsError, component_topics
 from robot_sim.localization_runner import (
     LOCALIZATION_RATE_HZ,
@@ -173,6 +174,10 @@ class LocalizationComponent(ManagedComponent):
     def on_shutdown(self, state: State) -> TransitionCallbackReturn:
         self._stop()
         return super().on_shutdown(state)
+
+    def say_goodbye(self) -> None:
+        with shutting_down(self):
+            super().say_goodbye()
 
     def _stop(self) -> None:
         """Stop updating; remember our last estimate for our next activation."""

@@ -9,6 +9,7 @@ drives the robot on the estimated pose, a thin wrapper round robot_sim.waypoint_
 - Subscribes `pose` (geometry_msgs/PoseWithCovarianceStamped, state QoS; a pose whose x/y
   variance says lost is not driven on), `odom` (nav_msgs/Odometry, state QoS; carries the pose
   forward between estimates) and `scan` (sensor_msgs/LaserScan, sensor-data QoS; obstacles).
+- Logs "pose: usable" when it has a pose to drive on again, and when it has none any more.
 - Publishes `cmd_vel` (geometry_msgs/Twist, command QoS) from a 10 Hz node-clock (sim time)
   timer while active: zero when idle or without a usable pose, and once more on deactivation.
 - Parameter `speed` (m/s, 0 < speed <= 1), checked by the set-parameters callback; a change
@@ -41,6 +42,7 @@ from sensor_msgs.msg import LaserScan as LaserScanMsg
 from robot_sim.components.managed_component import ManagedComponent
 from robot_sim.components.messages import DroppedMessages, estimate_of, odometry_pose, scan_of
 from robot_sim.components.parameters import declare
+from robot_sim.components.shutdown import shutting_down
 from robot_sim.observations import LaserScan
 from robot_sim.pose_covariance import says_lost
 from robot_sim.waypoint_goal import EstimateTracker, GoalOutcome, GoalStep, WaypointGoal, speed_problem, target_problem
@@ -82,6 +84,7 @@ class NavigationComponent(ManagedComponent):
         self._tracker = EstimateTracker()
         self._scan: LaserScan | None = None
         self._running: _Running | None = None
+        self._had_pose = False  # for logging when a usable pose comes and goes
         self.cmd_vel: Any = None
         dropped = DroppedMessages(self.get_logger())
         self.create_subscription(PoseWithCovarianceStamped, POSE_TOPIC, dropped.guard(POSE_TOPIC, self._on_pose),
@@ -138,9 +141,11 @@ class NavigationComponent(ManagedComponent):
         return super().on_shutdown(state)
 
     def say_goodbye(self) -> None:
-        self._end_running("navigation stopped")
-        self._command(0.0, 0.0)
-        super().say_goodbye()
+        """Stop the robot, then say goodbye (both best effort: see `shutting_down`)."""
+        with shutting_down(self):
+            self._end_running("navigation stopped")
+            self._command(0.0, 0.0)
+            super().say_goodbye()
 
     # ---- inputs -----------------------------------------------------------------------------------
 
@@ -197,12 +202,13 @@ class NavigationComponent(ManagedComponent):
                                f"{' (' + running.why + ')' if running.why else ''}")
         result = GoToWaypoint.Result(outcome=outcome.value, arrived=outcome is GoalOutcome.ARRIVED,
                                      distance_left_m=float(goal.distance_left_m))
-        if outcome is GoalOutcome.ARRIVED:
-            handle.succeed()
-        elif outcome is GoalOutcome.CANCELED and handle.is_cancel_requested:
-            handle.canceled()
-        else:
-            handle.abort()
+        with shutting_down(self):
+            if outcome is GoalOutcome.ARRIVED:
+                handle.succeed()
+            elif outcome is GoalOutcome.CANCELED and handle.is_cancel_requested:
+                handle.canceled()
+            else:
+                handle.abort()
         return result
 
     def _finish(self, running: _Running, outcome: GoalOutcome, why: str) -> None:
@@ -226,6 +232,7 @@ class NavigationComponent(ManagedComponent):
             return
         with self._lock:
             now = self._now_s()
+            pose = self._tracker.pose(now)
             running = self._running
             if running is None:
                 step: GoalStep | None = None
@@ -234,9 +241,12 @@ class NavigationComponent(ManagedComponent):
                 running.why = "cancel requested"
             else:
                 scan = self._scan if self._scan is not None and now - self._scan.stamp_s <= SCAN_STALE_S else None
-                step = running.goal.step(now, self._tracker.pose(now), scan)
+                step = running.goal.step(now, pose, scan)
             if step is not None and step.outcome is not None and self._running is running:
                 self._running = None
+        if (pose is not None) != self._had_pose:
+            self._had_pose = pose is not None
+            self.get_logger().info("pose: usable" if pose is not None else "pose: none usable (lost, stale or none)")
         if step is None:
             self._command(0.0, 0.0)
             return

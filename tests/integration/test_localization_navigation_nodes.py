@@ -5,7 +5,9 @@ that arrive, are preempted, cancelled and rejected, with its speed parameter che
 
 from __future__ import annotations
 
+import itertools
 import math
+import statistics
 import threading
 from collections.abc import Callable
 from typing import Any
@@ -37,7 +39,7 @@ SIM_TOPICS = {"scan": "lidar/scan", "markers": "camera/markers"}
 W1, W2, W8 = (6.0, 6.0), (12.0, 6.0), (6.0, 13.0)
 
 
-def start_simulator(ros: RosTest, sensors: tuple[str, ...] = ("lidar",), rtf: float = 10.0) -> ChildProcess:
+def start_simulator(ros: RosTest, sensors: tuple[str, ...] = ("lidar",), rtf: float = 5.0) -> ChildProcess:
     """The simulator at w1 facing w2, with `sensors` powered."""
     argv = ["robot_sim", "--ros-args", "-p", f"real_time_factor:={rtf}", "-p", "start_waypoint:=w1",
             "-p", f"enabled_components:=[{','.join(sensors)}]"]
@@ -74,6 +76,13 @@ def wait_for(future: Any, what: str, timeout: float = TIMEOUT_S) -> Any:
     future.add_done_callback(lambda _f: done.set())
     assert done.wait(timeout), f"no answer: {what}"
     return future.result()
+
+
+def ask(spinner: Spinner, request: Callable[[], Any], what: str, timeout: float = TIMEOUT_S) -> Any:
+    """The answer to an action request made in the spinner's thread: rclpy 7.1.6's ActionClient
+    registers a request only after sending it, so an answer the spinner thread takes meanwhile
+    (a rejection comes back in milliseconds) would be dropped and the request never answered."""
+    return wait_for(wait_for(spinner.executor.create_task(request), what), what, timeout)
 
 
 def yaw_of(msg: Any) -> float:
@@ -220,7 +229,10 @@ def test_amcl_publishes_near_the_truth_only_while_active(ros: RosTest, rclpy_con
     first = robot.pose_count()
     robot.wait_sim(4.0)
     poses = robot.poses_since(first)
-    assert 16 <= len(poses) <= 24, f"{len(poses)} poses in 4 s of sim time: not 5 Hz"
+    stamps = [time_ns(p.header.stamp) / 1e9 for p in poses]
+    spacing = statistics.median(b - a for a, b in itertools.pairwise(stamps))
+    assert spacing == pytest.approx(0.2, abs=0.03), f"poses {spacing} s apart in sim time: not 5 Hz"
+    assert 12 <= len(poses) <= 24, f"{len(poses)} poses in 4 s of sim time"
     last = poses[-1]
     assert last.header.frame_id == "map"
     assert robot.error_m(last) < 0.3, ros.logs()
@@ -325,13 +337,14 @@ def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_conte
     assert navigation.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "activate") and robot.change_state("navigation", "activate")
     assert client.wait_for_server(timeout_sec=TIMEOUT_S)
+    assert navigation.wait_for_output("pose: usable", TIMEOUT_S), "amcl's poses reach navigation"
 
     feedback: list[float] = []
     goal = GoToWaypoint.Goal(waypoint="w2", x=W2[0], y=W2[1], heading=math.nan)
-    handle = wait_for(client.send_goal_async(goal, feedback_callback=lambda f: feedback.append(
+    handle = ask(spinner, lambda: client.send_goal_async(goal, feedback_callback=lambda f: feedback.append(
         f.feedback.distance_left_m)), "goal w2")
     assert handle.accepted
-    result = wait_for(handle.get_result_async(), "result of w2", timeout=120.0).result
+    result = ask(spinner, handle.get_result_async, "result of w2", timeout=120.0).result
     assert result.outcome == "arrived" and result.arrived, (result, ros.logs())
     assert robot.distance_to(W2) < 0.5, ros.logs()
     known = [d for d in feedback if math.isfinite(d)]
@@ -340,6 +353,13 @@ def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_conte
     with robot.lock:
         last = robot.twists[-1]
     assert (last.linear.x, last.angular.z) == (0.0, 0.0), "idle: it commands a stop"
+
+    # stopped in the middle of a goal, it exits cleanly
+    back = ask(spinner, lambda: client.send_goal_async(GoToWaypoint.Goal(waypoint="w1", x=W1[0], y=W1[1],
+                                                                          heading=math.nan)), "goal w1")
+    assert back.accepted
+    assert wait_until(lambda: robot.distance_to(W2) > 0.5, TIMEOUT_S), ros.logs()
+    assert ros.stop(navigation, timeout=5.0) == 0, ros.logs()
 
 
 def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rclpy_context: Context,
@@ -358,7 +378,7 @@ def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rcl
     assert client.wait_for_server(timeout_sec=TIMEOUT_S) and parameters.wait_for_service(timeout_sec=TIMEOUT_S)
 
     def send(goal: Any) -> Any:
-        return wait_for(client.send_goal_async(goal), f"goal {goal.waypoint}")
+        return ask(spinner, lambda: client.send_goal_async(goal), f"goal {goal.waypoint}")
 
     def set_speed(value: float) -> Any:
         request = SetParameters.Request(parameters=[ParameterMsg(name="speed", value=ParameterValue(
@@ -374,12 +394,13 @@ def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rcl
     assert set_speed(0.5).successful
 
     assert robot.change_state("amcl", "activate") and robot.change_state("navigation", "activate")
+    assert navigation.wait_for_output("pose: usable", TIMEOUT_S), "amcl's poses reach navigation"
     nowhere = GoToWaypoint.Goal(waypoint="nowhere", x=math.nan, y=0.0, heading=math.nan)
     assert not send(nowhere).accepted, "a NaN target is rejected"
 
     first = send(w2)
     assert first.accepted
-    first_result = first.get_result_async()
+    first_result = wait_for(spinner.executor.create_task(first.get_result_async), "result request")
     assert wait_until(lambda: robot.distance_to(W1) > 0.3, TIMEOUT_S), f"it does not drive\n{ros.logs()}"
     second = send(GoToWaypoint.Goal(waypoint="w8", x=W8[0], y=W8[1], heading=math.nan))
     assert second.accepted
@@ -387,9 +408,9 @@ def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rcl
     assert preempted.status == GoalStatus.STATUS_ABORTED and preempted.result.outcome == "canceled", preempted
 
     robot.wait_sim(1.0)
-    cancel = wait_for(second.cancel_goal_async(), "cancel of w8")
+    cancel = ask(spinner, second.cancel_goal_async, "cancel of w8")
     assert len(cancel.goals_canceling) == 1
-    cancelled = wait_for(second.get_result_async(), "result of the cancelled goal")
+    cancelled = ask(spinner, second.get_result_async, "result of the cancelled goal")
     assert cancelled.status == GoalStatus.STATUS_CANCELED and cancelled.result.outcome == "canceled", cancelled
     robot.wait_sim(0.5)
     with robot.lock:
