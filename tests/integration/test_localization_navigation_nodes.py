@@ -324,6 +324,31 @@ def test_handover_starts_the_next_localization_where_the_last_left_off(ros: RosT
     assert "started from the latest estimate" in mrpt.output()
 
 
+def test_an_initialpose_restarts_an_active_localization_there(ros: RosTest, rclpy_context: Context,
+                                                              spinner: Spinner) -> None:
+    """amcl told to start 20 m away localizes there, wrongly; an initialpose at the robot
+    (as an operator sends it from RViz) restarts it where the robot is."""
+    start_simulator(ros)
+    amcl = start_localization(ros, "amcl", "initial_x:=26.0")
+    robot = robot_view(rclpy_context, spinner)
+    initialpose = robot.node.create_publisher(PoseWithCovarianceStamped, "/initialpose", ros_qos.state_qos())
+    assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    assert robot.change_state("amcl", "activate")
+    assert wait_until_sim(robot, 3.0, lambda: robot.pose_count() > 0), ros.logs()
+    assert robot.error_m(robot.last_pose()) > 15.0
+    assert wait_until(lambda: initialpose.get_subscription_count() > 0, TIMEOUT_S)
+    given = PoseWithCovarianceStamped()
+    given.header.frame_id = "map"
+    given.pose.pose.position.x, given.pose.pose.position.y = W1
+    given.pose.pose.orientation.w = 1.0
+    given.pose.covariance[0] = given.pose.covariance[7] = 0.04
+    initialpose.publish(given)
+    assert amcl.wait_for_output("started from initialpose", TIMEOUT_S), ros.logs()
+    count = robot.pose_count()
+    robot.wait_sim(1.0)
+    assert robot.pose_count() > count and robot.error_m(robot.last_pose()) < 0.3, ros.logs()
+
+
 def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_context: Context,
                                                        spinner: Spinner) -> None:
     from rclpy.action import ActionClient
@@ -416,6 +441,13 @@ def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rcl
     with robot.lock:
         last = robot.twists[-1]
     assert (last.linear.x, last.angular.z) == (0.0, 0.0), "cancelled: it commands a stop"
+
+    bad = PoseWithCovarianceStamped()
+    bad.header.frame_id = "odom"  # a pose in the wrong frame is no pose to drive on
+    poses = robot.node.create_publisher(PoseWithCovarianceStamped, "/pose", ros_qos.state_qos())
+    assert wait_until(lambda: poses.get_subscription_count() >= 3, TIMEOUT_S)  # navigation, amcl, us
+    poses.publish(bad)
+    assert navigation.wait_for_output("dropped a bad message on pose", TIMEOUT_S), ros.logs()
 
     assert robot.change_state("navigation", "deactivate")
     assert not send(w2).accepted, "deactivated: rejected again"
