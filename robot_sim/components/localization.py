@@ -111,6 +111,7 @@ class LocalizationComponent(ManagedComponent):
         self._scan: LaserScan | None = None
         self._markers: MarkerObservation | None = None
         self._latest: _Known | None = None  # the latest estimate of any localization
+        self._hearing_others = False  # for saying once that it does
         self._initialpose: _Known | None = None
         self._own_last_stamp_ns = -1  # our own estimates come back on `pose`: not news
         self._started = False
@@ -204,6 +205,9 @@ class LocalizationComponent(ManagedComponent):
         if self.is_active or time_ns(msg.header.stamp) <= self._own_last_stamp_ns:
             return  # ours (while we run, or on its way to us when we stopped)
         pose, _ = estimate_of(msg)
+        if not self._hearing_others:
+            self._hearing_others = True
+            self.get_logger().info(f"hearing estimates on {self.pose_topic}: will start from the latest")
         self._latest = _Known(pose, self._odom)
 
     def _on_initialpose(self, msg: PoseWithCovarianceStamped) -> None:

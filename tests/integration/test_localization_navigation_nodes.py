@@ -306,6 +306,7 @@ def test_handover_starts_the_next_localization_where_the_last_left_off(ros: RosT
     assert mrpt.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "activate")
     assert wait_until_sim(robot, 5.0, lambda: robot.pose_count() >= 5), ros.logs()
+    assert mrpt.wait_for_output("hearing estimates on pose", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "deactivate")
     robot.wait_sim(0.5)
     handed = robot.last_pose()
