@@ -426,6 +426,7 @@ def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rcl
 
     first = send(w2)
     assert first.accepted
+    assert navigation.wait_for_output("goal 'w2' (12.00, 6.00) at 0.5 m/s", TIMEOUT_S), "a goal reads the speed"
     first_result = wait_for(spinner.executor.create_task(first.get_result_async), "result request")
     assert wait_until(lambda: robot.distance_to(W1) > 0.3, TIMEOUT_S), f"it does not drive\n{ros.logs()}"
     second = send(GoToWaypoint.Goal(waypoint="w8", x=W8[0], y=W8[1], heading=math.nan))
