@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from probes.observation import LOCALIZATION, CurrentObservations, Observation, seconds_to_ns
+from ros_interfaces.conventions import LOST_VARIANCE_M2
 
 OK = "ok"
 DEGRADED = "degraded"
@@ -26,7 +27,6 @@ LOST = "lost"
 NO_LOCALIZATION = "pose"  # the subject when no localization is known to be active
 
 LOCALIZATIONS = ("amcl", "mrpt", "aruco")
-LOST_VARIANCE_M2 = 100.0
 LOST_STD_M = math.sqrt(LOST_VARIANCE_M2)  # the value reported when no estimate tells one
 DEFAULT_OK_BELOW_M = 0.5
 DEFAULT_DEGRADED_BELOW_M = 2.0

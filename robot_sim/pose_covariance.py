@@ -12,8 +12,8 @@ import math
 from collections.abc import Sequence
 
 from robot_sim.ros_covariance import UNMEASURED_VARIANCE
+from ros_interfaces.conventions import LOST_VARIANCE_M2
 
-LOST_VARIANCE_M2 = 100.0  # (10 m)²: nobody should drive on a pose that uncertain
 _PLANAR = (0, 1, 5)  # x, y, yaw in the 6-vector
 _X, _Y = 0, 7  # their variances in the 6×6 row-major matrix
 

@@ -1,9 +1,14 @@
 """How every node process of the stack starts, spins and stops.
 
 - DDS stays on this machine: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless the user set it.
-- SIGINT and SIGTERM (rclpy handles both) end the spin; the executor is shut down and the node
-  destroyed before rclpy, so no spin thread is left to abort the interpreter (exit 134).
-- A node that cannot start with its parameters raises StartupError: one line on stderr, exit 2.
+- SIGINT and SIGTERM (rclpy handles both) end the spin; the nodes say goodbye (their dying
+  heartbeats), the executor is shut down and the nodes destroyed before rclpy, so no spin
+  thread is left to abort the interpreter (exit 134).
+- rclpy shuts the context down from its own signal thread, so the spin may also end in an
+  RCLError or a failed message conversion half-way: once the context is down that is a stop,
+  not a crash (exit 0); while it is up, the error is real and is raised.
+- A node that cannot start with its parameters raises StartupError: one line on stderr naming
+  the node, exit 2.
 """
 
 from __future__ import annotations
@@ -35,32 +40,43 @@ def ros_environment_defaults() -> None:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
 
-def run_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None, threads: int = 1,
-             prog: str = "") -> int:
+def run_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None, threads: int = 1) -> int:
     """Initialise rclpy with `argv` (default sys.argv: `--ros-args` and remappings), build the node
     and spin it until shutdown; `threads` > 1 uses a MultiThreadedExecutor (for nodes whose
-    callbacks wait on services or actions). `prog` names the process in a start-up error (default:
-    the node's name as remapped, else the program). Returns the process exit code."""
+    callbacks wait on services or actions). Returns the process exit code."""
+    args = list(argv) if argv is not None else sys.argv
+    return run_nodes([(_remapped_node_name(args), make_node)], args, threads)
+
+
+def run_nodes(makers: Sequence[tuple[str, Callable[[], Node]]], argv: Sequence[str] | None = None,
+              threads: int = 1) -> int:
+    """run_node for several (name, factory) nodes in one executor (the probes' host process)."""
     ros_environment_defaults()
     rclpy.init(args=list(argv) if argv is not None else sys.argv)
-    node: Node | None = None
+    nodes: list[Node] = []
     executor = MultiThreadedExecutor(num_threads=threads) if threads > 1 else SingleThreadedExecutor()
     try:
-        node = make_node()
-        executor.add_node(node)
+        for name, make in makers:
+            try:
+                nodes.append(make())
+            except StartupError as exc:
+                print(f"{name}: error: {exc}", file=sys.stderr)
+                return EXIT_BAD_PARAMETERS
+        for node in nodes:
+            executor.add_node(node)
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except StartupError as exc:
-        name = prog or (node.get_name() if node is not None else _remapped_node_name(sys.argv))
-        print(f"{name}: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_PARAMETERS
+    except Exception:
+        if rclpy.ok():
+            raise
     finally:
-        goodbye = getattr(node, "say_goodbye", None)
-        if callable(goodbye) and rclpy.ok():
-            goodbye()
+        for node in nodes:
+            goodbye = getattr(node, "say_goodbye", None)
+            if callable(goodbye) and rclpy.ok():
+                goodbye()
         executor.shutdown()
-        if node is not None:
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

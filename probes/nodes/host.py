@@ -3,20 +3,17 @@
     python -m probes.nodes.host --ros-args -p use_sim_time:=true [-p name:=value ...]
 
 One process keeps the probes cheap (one interpreter, one DDS participant's worth of threads
-per node instead of seven processes). It starts and stops as ros_interfaces.node_main.run_node
-does for one node: LOCALHOST discovery by default, SIGINT/SIGTERM end the spin, every node says
-goodbye and is destroyed before rclpy shuts down, and a parameter a node cannot run with is one
-line on stderr naming the node, with exit code 2. Parameters given with `-p` reach every node;
-each probe declares only its own, and their names do not overlap.
+per node instead of seven processes). It starts and stops through
+ros_interfaces.node_main.run_nodes: LOCALHOST discovery by default, SIGINT/SIGTERM end the spin,
+every node says goodbye and is destroyed before rclpy shuts down, and a parameter a node cannot
+run with is one line on stderr naming the node, with exit code 2. Parameters given with `-p`
+reach every node; each probe declares only its own, and their names do not overlap.
 """
 
 from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Sequence
-
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from probes.nodes.battery_probe import BatteryProbe
 from probes.nodes.collision_probe import CollisionProbe
@@ -26,7 +23,7 @@ from probes.nodes.liveness_probe import LivenessProbe
 from probes.nodes.localization_probe import LocalizationProbe
 from probes.nodes.progress_probe import ProgressProbe
 from probes.nodes.sensor_probe import SensorProbe
-from ros_interfaces.node_main import EXIT_BAD_PARAMETERS, StartupError, ros_environment_defaults
+from ros_interfaces.node_main import run_nodes
 
 PROBES: tuple[tuple[str, Callable[[], ProbeNode]], ...] = (
     ("liveness_probe", LivenessProbe),
@@ -37,35 +34,6 @@ PROBES: tuple[tuple[str, Callable[[], ProbeNode]], ...] = (
     ("collision_probe", CollisionProbe),
     ("progress_probe", ProgressProbe),
 )
-
-
-def run_nodes(makers: Sequence[tuple[str, Callable[[], ProbeNode]]], argv: Sequence[str] | None = None) -> int:
-    """run_node for several nodes in one SingleThreadedExecutor; the process exit code."""
-    ros_environment_defaults()
-    rclpy.init(args=list(argv) if argv is not None else sys.argv)
-    nodes: list[ProbeNode] = []
-    executor = SingleThreadedExecutor()
-    try:
-        for name, make in makers:
-            try:
-                nodes.append(make())
-            except StartupError as exc:
-                print(f"{name}: error: {exc}", file=sys.stderr)
-                return EXIT_BAD_PARAMETERS
-        for node in nodes:
-            executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if rclpy.ok():
-            for node in nodes:
-                node.say_goodbye()
-        executor.shutdown()
-        for node in nodes:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:

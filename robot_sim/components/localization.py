@@ -48,8 +48,8 @@ from robot_sim.components.messages import (
     scan_of,
 )
 from robot_sim.components.parameters import as_number, as_seed, as_text, declare, declare_map
+from robot_sim.components.relaying import style_topics
 from robot_sim.components.shutdown import shutting_down
-from robot_sim.components.style_topics import StyleTopicsError, component_topics
 from robot_sim.localization_runner import (
     LOCALIZATION_RATE_HZ,
     LOCALIZATIONS,
@@ -59,11 +59,13 @@ from robot_sim.localization_runner import (
     make_localizer,
 )
 from robot_sim.observations import LaserScan, MarkerObservation, Pose
-from robot_sim.pose_covariance import LOST_VARIANCE_M2, pose_covariance
+from robot_sim.pose_covariance import pose_covariance
 from robot_sim.pose_fix import PoseFix
 from robot_sim.ros_conversions import time_ns
 from ros_interfaces import qos
+from ros_interfaces.conventions import LOST_VARIANCE_M2
 from ros_interfaces.node_main import StartupError, run_node
+from world_description.errors import ConfigFileError
 
 DEFAULT_NODE_NAME = "localization"
 INITIALPOSE_TOPIC = "initialpose"
@@ -139,12 +141,13 @@ class LocalizationComponent(ManagedComponent):
 
     def _topics(self) -> dict[str, str]:
         """The style's names for this component's odometry, observation and pose topics."""
+        style = style_topics()
         try:
-            topics = component_topics(self.component)
-        except StyleTopicsError as exc:
+            topics = style.of(self.component)
+        except ConfigFileError as exc:
             raise StartupError(str(exc)) from None
-        odom = [t for t in topics.subscribes if t in topics.external]
-        observed = [t for t in topics.subscribes if t not in topics.external]
+        odom = [t for t in topics.subscribes if t in style.external_topics]
+        observed = [t for t in topics.subscribes if t not in style.external_topics]
         if len(odom) != 1 or len(observed) != 1 or len(topics.publishes) != 1:
             raise StartupError(f"style: {self.component} must subscribe one sensor topic and the odometry and "
                                f"publish one pose topic, got {topics}")

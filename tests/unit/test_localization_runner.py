@@ -13,10 +13,11 @@ from robot_sim.localization import ScanLocalizer
 from robot_sim.localization_runner import LocalizationRunner, known_markers, make_localizer
 from robot_sim.observations import LaserScan, Pose
 from robot_sim.params import SimParams
-from robot_sim.pose_covariance import LOST_VARIANCE_M2, pose_covariance, says_lost
+from robot_sim.pose_covariance import pose_covariance, says_lost
 from robot_sim.pose_fix import PoseFix
 from robot_sim.simulation import Simulation
 from robot_sim.world import SimWorld
+from ros_interfaces.conventions import LOST_VARIANCE_M2
 from world_description import WorldMap, load_map
 from world_description.resources import default_map_path
 

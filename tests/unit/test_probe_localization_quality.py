@@ -12,13 +12,13 @@ from probes.localization_quality import (
     DEGRADED,
     LOST,
     LOST_STD_M,
-    LOST_VARIANCE_M2,
     OK,
     LocalizationQualityMonitor,
     PoseReading,
     position_std,
 )
 from probes.observation import LOCALIZATION
+from ros_interfaces.conventions import LOST_VARIANCE_M2
 
 S = 1_000_000_000
 
