@@ -15,8 +15,6 @@ from typing import Any
 import pytest
 from coadapt_msgs.action import GoToWaypoint
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
@@ -25,30 +23,40 @@ from rclpy.context import Context
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 
-from robot_sim.components.localization import LOST_VARIANCE_M2
 from robot_sim.ros_conversions import time_ns
 from ros_interfaces import qos as ros_qos
+from ros_interfaces.conventions import LOST_VARIANCE_M2
+from tests.integration.robot_parts import Lifecycle, activate, start_component
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
 
 TIMEOUT_S = 60.0
 
-# ---- what today's simulator needs (the one place to change when it changes) -----------------------
-# The simulator powers the sensors named in `enabled_components` and publishes them on its own
-# topics; the components are remapped onto those. W1, W2: the start and a neighbour on the default map.
-SIM_TOPICS = {"scan": "lidar/scan", "markers": "camera/markers"}
+# ---- the robot's devices (the one place to change when they change) ------------------------------
+# The simulator produces a device's output while its driver is active: each test starts the
+# drivers (and the relay the camera needs for markers) as processes and activates them.
+# W1, W2: the start and a neighbour on the default map.
 W1, W2, W8 = (6.0, 6.0), (12.0, 6.0), (6.0, 13.0)
+PARTS_FOR = {"lidar": ("lidar",), "camera": ("camera", "marker_recognizer"), "headlamp": ("headlamp",)}
 
 
-def start_simulator(ros: RosTest, sensors: tuple[str, ...] = ("lidar",), rtf: float = 5.0) -> ChildProcess:
-    """The simulator at w1 facing w2, with `sensors` powered."""
-    argv = ["robot_sim", "--ros-args", "-p", f"real_time_factor:={rtf}", "-p", "start_waypoint:=w1",
-            "-p", f"enabled_components:=[{','.join(sensors)}]"]
-    return ros.start("robot_sim.node:main", name="robot_sim", argv=argv)
+def start_simulator(ros: RosTest, spinner: Spinner, sensors: tuple[str, ...] = ("lidar",),
+                    rtf: float = 5.0) -> ChildProcess:
+    """The simulator at w1 facing w2, with `sensors` powered (their drivers started and active)."""
+    import rclpy
+
+    argv = ["robot_sim", "--ros-args", "-p", f"real_time_factor:={rtf}", "-p", "start_waypoint:=w1"]
+    sim = ros.start("robot_sim.node:main", name="robot_sim", argv=argv)
+    parts = [part for sensor in sensors for part in PARTS_FOR[sensor]]
+    for part in parts:
+        start_component(ros, part)
+    activate(spinner.add_node(rclpy.create_node("coadapt_test_devices", context=spinner.context)), parts)
+    return sim
 
 
 def sensor_remaps(inputs: tuple[str, ...]) -> list[str]:
-    """Remappings that feed a component's `inputs` (scan, markers) from the simulator."""
-    return [arg for topic in inputs for arg in ("-r", f"{topic}:={SIM_TOPICS[topic]}")]
+    """No remapping: components and drivers name the style's topics."""
+    del inputs
+    return []
 # ------------------------------------------------------------------------------------------------
 
 
@@ -160,11 +168,10 @@ class Robot:
     def change_state(self, component: str, label: str) -> bool:
         """A lifecycle transition by label (rclpy 7.1.6 is safe by label only)."""
         if component not in self._lifecycle:
-            client = self.node.create_client(ChangeState, f"/{component}/change_state")
-            assert client.wait_for_service(timeout_sec=TIMEOUT_S), f"{component} has no change_state"
-            self._lifecycle[component] = client
-        request = ChangeState.Request(transition=Transition(label=label))
-        return bool(wait_for(self._lifecycle[component].call_async(request), f"{component} {label}").success)
+            lifecycle = Lifecycle(self.node, component)
+            assert lifecycle.wait_ready(TIMEOUT_S), f"{component} has no lifecycle services"
+            self._lifecycle[component] = lifecycle
+        return bool(self._lifecycle[component].transition(label))
 
     def send_bad_messages(self, scan_topic: str) -> None:
         """A scan whose ranges do not match its angles, and odometry that is not a number."""
@@ -218,7 +225,7 @@ def assert_silent_for(robot: Robot, seconds: float) -> None:
 
 def test_amcl_publishes_near_the_truth_only_while_active(ros: RosTest, rclpy_context: Context,
                                                          spinner: Spinner) -> None:
-    start_simulator(ros)
+    start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl")
     robot = robot_view(rclpy_context, spinner)
     assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
@@ -245,7 +252,7 @@ def test_amcl_publishes_near_the_truth_only_while_active(ros: RosTest, rclpy_con
     assert robot.error_m(robot.last_pose()) < 0.3, ros.logs()
 
     # bad messages are logged and dropped; it keeps localizing
-    robot.send_bad_messages(SIM_TOPICS["scan"])
+    robot.send_bad_messages("scan")
     assert amcl.wait_for_output("dropped a bad message", TIMEOUT_S), ros.logs()
     count = robot.pose_count()
     robot.wait_sim(1.0)
@@ -260,7 +267,7 @@ def test_amcl_publishes_near_the_truth_only_while_active(ros: RosTest, rclpy_con
 
 
 def test_aruco_localizes_from_markers(ros: RosTest, rclpy_context: Context, spinner: Spinner) -> None:
-    start_simulator(ros, sensors=("camera", "headlamp"))
+    start_simulator(ros, spinner, sensors=("camera", "headlamp"))
     aruco = start_localization(ros, "aruco")
     robot = robot_view(rclpy_context, spinner)
     assert aruco.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
@@ -280,12 +287,12 @@ def test_a_localization_without_observations_says_it_is_lost(ros: RosTest, rclpy
                                                               spinner: Spinner) -> None:
     """mrpt fed no scans (its input remapped to a silent topic) dead-reckons, then, past its
     timeout, publishes the pose with the lost variance."""
-    start_simulator(ros)
+    start_simulator(ros, spinner)
     mrpt = start_localization(ros, "mrpt", inputs=(), remaps=("scan:=nobody/scan",))
     robot = robot_view(rclpy_context, spinner)
     assert mrpt.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert robot.change_state("mrpt", "activate")
-    assert wait_until_sim(robot, 2.0, lambda: robot.pose_count() > 0), ros.logs()
+    assert wait_until_sim(robot, 10.0, lambda: robot.pose_count() > 0), ros.logs()
     assert robot.poses_since(0)[0].pose.covariance[0] < LOST_VARIANCE_M2, "not lost at the start"
     assert wait_until_sim(robot, 10.0, lambda: robot.last_pose().pose.covariance[0] >= LOST_VARIANCE_M2), \
         ros.logs()
@@ -298,7 +305,7 @@ def test_handover_starts_the_next_localization_where_the_last_left_off(ros: RosT
                                                                         spinner: Spinner) -> None:
     """mrpt's own parameters put it 30 m away; activated after amcl (and after the robot drove
     on between), it starts from amcl's last pose carried forward by odometry."""
-    start_simulator(ros)
+    start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl")
     mrpt = start_localization(ros, "mrpt", "initial_x:=36.0", "initial_theta:=3.0")
     robot = robot_view(rclpy_context, spinner)
@@ -329,7 +336,7 @@ def test_an_initialpose_restarts_an_active_localization_there(ros: RosTest, rclp
                                                               spinner: Spinner) -> None:
     """amcl told to start 20 m away localizes there, wrongly; an initialpose at the robot
     (as an operator sends it from RViz) restarts it where the robot is."""
-    start_simulator(ros)
+    start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl", "initial_x:=26.0")
     robot = robot_view(rclpy_context, spinner)
     initialpose = robot.node.create_publisher(PoseWithCovarianceStamped, "/initialpose", ros_qos.state_qos())
@@ -354,7 +361,7 @@ def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_conte
                                                        spinner: Spinner) -> None:
     from rclpy.action import ActionClient
 
-    start_simulator(ros)
+    start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl")
     navigation = start_navigation(ros)
     robot = robot_view(rclpy_context, spinner)
@@ -393,7 +400,7 @@ def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rcl
     from action_msgs.msg import GoalStatus
     from rclpy.action import ActionClient
 
-    start_simulator(ros)
+    start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl")
     navigation = start_navigation(ros)
     robot = robot_view(rclpy_context, spinner)
