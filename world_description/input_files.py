@@ -40,11 +40,7 @@ def read_json(path: Path, what: str, max_bytes: int = MAX_CONFIG_BYTES,
     failure raises `error(message)` with one sentence naming the file; `subject` is how those
     about the content start (default: "<what> is", so "scenario is not valid JSON")."""
     subject = f"{what} is " if subject is None else subject
-    data = _read_bytes(path, what, max_bytes, error)
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise error(f"{path}: {subject}not UTF-8 text (byte {exc.start} is {data[exc.start]:#04x})") from None
+    text = read_text(path, what, max_bytes, error, subject)
     try:
         value = json.loads(text, parse_constant=_reject_constant, parse_float=_finite_float,
                            parse_int=_bounded_int)
@@ -57,6 +53,18 @@ def read_json(path: Path, what: str, max_bytes: int = MAX_CONFIG_BYTES,
     if _depth(value) > MAX_NESTING:
         raise error(f"{path}: {what} nests deeper than {MAX_NESTING} levels")
     return value
+
+
+def read_text(path: Path, what: str, max_bytes: int = MAX_CONFIG_BYTES,
+              error: Callable[[str], Exception] = InputFileError, subject: str | None = None) -> str:
+    """The UTF-8 text in `path`, read under the same size cap, each failure one sentence naming
+    the file (for inputs that are not JSON, such as CP3 instruction graphs)."""
+    subject = f"{what} is " if subject is None else subject
+    data = _read_bytes(path, what, max_bytes, error)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: {subject}not UTF-8 text (byte {exc.start} is {data[exc.start]:#04x})") from None
 
 
 def _read_bytes(path: Path, what: str, max_bytes: int, error: Callable[[str], Exception]) -> bytes:

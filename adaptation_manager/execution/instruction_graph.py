@@ -40,7 +40,8 @@ class InstructionGraph:
                 parts.append(f"V({v.id}, end)")
                 continue
             parts.append(f"V({v.id}, do {_cp3_action(v, sensors)} then {v.next})")
-        return "P(" + "::\n".join(parts) + "::\nnil)"
+        # CP3's grammar: P(first, second:: ... ::nil) — a comma after the first vertex
+        return "P(" + parts[0] + ",\n" + "".join(p + "::\n" for p in parts[1:]) + "nil)"
 
 
 def _cp3_action(vertex: Vertex, sensors: frozenset[str]) -> str:

@@ -20,7 +20,7 @@ def test_plain_path_is_one_move_per_waypoint_then_end() -> None:
     assert second.args[3] == pytest.approx(math.pi / 2)
     assert [v.next for v in graph.vertices] == [2, 3, None]
     assert graph.to_cp3_text() == (
-        "P(V(1, do MoveAbsH(10.00, 0.00, 0.35, 0.0000) then 2)::\n"
+        "P(V(1, do MoveAbsH(10.00, 0.00, 0.35, 0.0000) then 2),\n"
         "V(2, do MoveAbsH(10.00, 5.00, 0.35, 1.5708) then 3)::\n"
         "V(3, end)::\nnil)"
     )
