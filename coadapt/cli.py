@@ -153,6 +153,11 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="plan a mission, perturb it, re-plan (co-adaptation vs baseline)")
     demo.add_argument("--scenario", type=Path, help="scenario file (default: config/scenarios/kinect_failure.json)")
 
+    graph = sub.add_parser("ig", help="parse and check an instruction graph (CP3 text or JSON vertices) "
+                                      "without running it")
+    graph.add_argument("file", type=Path, metavar="FILE", help="a CP3 .ig file, or JSON vertices or a plan")
+    graph.add_argument("--json", action="store_true", help="print the checked program as JSON")
+
     bench = sub.add_parser("bench", help="benchmark the planner (see scripts/bench_planner.py)")
     bench.add_argument("--missions", type=int_between(1, MAX_MISSIONS), default=30)
     bench.add_argument("--paths", type=int_between(1, MAX_PATHS), default=10)
@@ -205,6 +210,8 @@ def _run(args: argparse.Namespace) -> int:
         return _plan(args)
     if args.command == "traverse":
         return _traverse(args)
+    if args.command == "ig":
+        return _instruction_graph(args)
     if args.command == "demo":
         from coadapt.demo import run_demo
         return run_demo(args.scenario)
@@ -278,6 +285,18 @@ def _traverse(args: argparse.Namespace) -> int:
         row = statistics_row(report)
         write_atomically(args.export_statistics, (json.dumps(row, indent=1) + "\n").encode(), "--export-statistics")
     print_report(report, args.json)
+    return EXIT_OK
+
+
+def _instruction_graph(args: argparse.Namespace) -> int:
+    """Parse and check a graph file as the executor would, and show what it would run."""
+    from adaptation_manager.execution.graph_files import load_graph_file
+    loaded = load_graph_file(args.file, load_style())
+    if args.json:
+        _emit(json.dumps({"file": str(args.file), "plan_id": loaded.goal.plan_id, **loaded.program.to_json()},
+                         indent=1))
+    else:
+        _emit("\n".join([f"instruction graph {args.file}: ok", *loaded.program.describe()]))
     return EXIT_OK
 
 

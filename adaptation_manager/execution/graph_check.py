@@ -310,7 +310,7 @@ def check_graph(graph: ParsedGraph, style: ArchitecturalStyle, source: str) -> P
         if vertex.id in by_id:
             first = by_id[vertex.id]
             where = f" (first at line {first.line})" if first.line else ""
-            raise InstructionGraphError(f"vertex {vertex.id} is defined twice{where}", vertex.id,
+            raise InstructionGraphError(f"is defined twice{where}", vertex.id,
                                         line=vertex.line, column=vertex.column)
         by_id[vertex.id] = vertex
     start = graph.vertices[0].id

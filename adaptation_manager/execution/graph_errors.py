@@ -39,9 +39,11 @@ class InstructionGraphError(InvalidInputError):
         return text
 
     def short(self) -> str:
-        """Vertex and action only, for the list of further problems."""
-        parts = [f"vertex {self.vertex}" if self.vertex is not None else "", self.action]
-        return " ".join(p for p in parts if p) or self.problem
+        """Vertex, action and problem without its explanation in brackets, for the list of
+        further problems."""
+        parts = [f"vertex {self.vertex}" if self.vertex is not None else "", self.action,
+                 self.problem.split(" (", 1)[0]]
+        return ": ".join(p for p in parts if p)
 
     def with_others(self, others: tuple[InstructionGraphError, ...]) -> InstructionGraphError:
         """This error, its message also naming the further problems found after it."""

@@ -48,7 +48,9 @@ def test_tokens_carry_line_and_column() -> None:
 @pytest.mark.parametrize(("text", "message"), [
     ("", r"^line 1, column 1: a program starts with 'P\(', found the end of the text$"),
     ("Q(V(1, end), nil)", r"^line 1, column 1: a program starts with 'P\(', found 'Q'$"),
-    ("P(V(1, end):: nil)", r"^line 1, column 12: expected ',' after the first vertex \(the grammar is P\(vertex, vertex:: ... ::nil\)\), found '::'$"),
+    ("P(V(1, end):: nil)",
+     r"^line 1, column 12: expected ',' after the first vertex \(the grammar is P\(vertex, vertex:: ... ::nil\)\), "
+     r"found '::'$"),
     ("P(V(1, end), V(2, end))", r"^line 1, column 23: expected '::' after a vertex, found '\)'$"),
     ("P(V(1, end), V(2, end)::", r"^line 1, column 25: the list of vertices must end with 'nil'$"),
     ("P(V(1, end), nil) x", r"^line 1, column 19: expected nothing after the program's closing '\)', found 'x'$"),
