@@ -17,6 +17,7 @@ from typing import Any
 from adaptation_manager.errors import InvalidInputError
 from adaptation_manager.execution.graph_check import Program, VertexSpec, check_cp3_text, check_vertices
 from adaptation_manager.execution.graph_errors import InstructionGraphError
+from adaptation_manager.execution.instruction_graph import InstructionGraph
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle, load_style
 from world_description.input_files import MAX_CONFIG_BYTES, quoted, read_json, read_text
 
@@ -47,6 +48,13 @@ class GraphFileError(InvalidInputError):
     def __init__(self, path: Path, error: InstructionGraphError) -> None:
         self.error = error
         super().__init__(f"{path}: {error}")
+
+
+def goal_of_graph(graph: InstructionGraph, plan_id: str, start_vertex: int = 0) -> GraphGoal:
+    """The goal that runs one of our planner's graphs (arguments as text, numbers in full)."""
+    vertices = tuple(VertexSpec(v.id, v.action, tuple(_arg_text(a, "args", v.id, v.action) for a in v.args), v.next)
+                     for v in graph.vertices)
+    return GraphGoal(plan_id, instructions=vertices, start_vertex=start_vertex)
 
 
 def load_graph_file(path: Path, style: ArchitecturalStyle | None = None, plan_id: str | None = None) -> GraphFile:
