@@ -326,3 +326,13 @@ def test_an_executor_stops_cleanly_under_a_move_and_a_move_fails_when_navigation
     assert (result.outcome, result.failed_vertex) == ("failed", 1)
     assert result.message == "vertex 1: MoveAbsH(5, 0, 0.35, 0, far_4): navigation stopped beating during the move"
     assert time.monotonic() - killed < 10.0
+
+
+def test_a_bad_start_up_parameter_exits_2_with_one_line(ros: RosTest) -> None:
+    executor = ros.start("adaptation_manager.nodes.executor:main", name="executor",
+                         argv=["executor", "--ros-args", "-p", "style:=no/such/style.json"])
+    assert executor.popen.wait(TIMEOUT_S) == 2
+    lines = [line for line in executor.output().splitlines() if line.strip()]
+    # run_node names a node that failed in its constructor by sys.argv[0] ("-c" in a test child)
+    assert len(lines) == 1 and lines[0].endswith(
+        ": error: style: no/such/style.json: cannot read style: No such file or directory"), lines
