@@ -80,7 +80,7 @@ THREADS = 4
 POLL_S = 0.05  # how often a service's readiness or a component between states is asked again
 WATCH_S = 0.5  # how often a running move checks that navigation still beats
 NAVIGATION_SILENCE_S = 2.0  # twice the liveness probe's timeout: a navigation node gone mid-move
-MAX_TRANSITIONS = 4  # unconfigured → inactive → active needs two; a few more for states in between
+MAX_TRANSITIONS = 3  # unconfigured → inactive → active needs two
 START, SUCCESS, FAILED = "START", "SUCCESS", "FAILED"
 
 
@@ -305,7 +305,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             waited = await self._wait(run, previous.finished, self._preempt_timeout_s())
             if waited == "timeout":
                 self.get_logger().warning(f"plan {previous.plan_id!r} did not stop in time; going on")
-        step: Step | None = None
+        current: Step | None = None  # the step started and not yet done
         try:
             if run.stop_reason:
                 raise _Stopped
@@ -313,6 +313,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             for step in run.steps:
                 if run.stop_reason:
                     raise _Stopped
+                current = step
                 self._feedback(run, step, START, step.operation.describe())
                 self._publish_status(run.plan_id, ExecutionStatus.RUNNING, run.last_vertex, run.last_waypoint,
                                      f"vertex {step.vertex}: {step.text}")
@@ -321,16 +322,16 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
                 if isinstance(step.operation, MoveTo):
                     run.last_waypoint = step.operation.waypoint
                 self._feedback(run, step, SUCCESS, message)
-            step = None
+                current = None
         except _Stopped:
-            return self._stopped(run, step)
+            return self._stopped(run, current)
         except _StepFailed as exc:
-            return self._failed(run, step, str(exc))
+            return self._failed(run, current, str(exc))
         except Exception as exc:  # a bug: the run fails rather than the node
             if self.going_away:  # the node is going away under the run: nothing left to report on
                 raise
             self.get_logger().error(f"plan {run.plan_id!r}: internal error: {type(exc).__name__}: {exc}")
-            return self._failed(run, step, f"internal error: {type(exc).__name__}: {exc}")
+            return self._failed(run, current, f"internal error: {type(exc).__name__}: {exc}")
         assert run.program is not None
         end = run.program.end_vertex
         self._end_reconfiguration(run)
@@ -408,23 +409,30 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
 
     async def _set_component(self, run: _Run, component: str, activate: bool) -> str:
         get_state, change_state = self._lifecycle[component]
+        wanted = "active" if activate else "inactive"
         state = await self._state_of(run, component, get_state)
-        for _ in range(MAX_TRANSITIONS):
+        transitions = 0
+        settle_by = time.monotonic() + self.component_timeout_s
+        while True:
             transition = next_transition(state, activate)
             if transition == DONE:
                 return f"{component} {state}"
             if transition == OFFLINE:
-                raise _StepFailed(f"{component} is {state} (offline): it cannot be activated")
+                raise _StepFailed(f"{component} is {state} (offline): it cannot be made {wanted}")
             if transition == WAIT:
+                if time.monotonic() > settle_by:
+                    raise _StepFailed(f"{component} is still {state} after {self.component_timeout_s:g} s")
                 await self._sleep(run, POLL_S)
+            elif transitions == MAX_TRANSITIONS:
+                raise _StepFailed(f"{component} did not become {wanted} (it is {state})")
             else:
+                transitions += 1
                 request = ChangeState.Request(transition=Transition(label=transition))
                 response = await self._call(run, change_state, request, f"{component}/change_state")
                 if not response.success:
                     now = await self._state_of(run, component, get_state)
                     raise _StepFailed(f"{component} refused the transition '{transition}' (it is {now})")
             state = await self._state_of(run, component, get_state)
-        raise _StepFailed(f"{component} did not become {'active' if activate else 'inactive'} (it is {state})")
 
     async def _state_of(self, run: _Run, component: str, client: Any) -> str:
         response = await self._call(run, client, GetState.Request(), f"{component}/get_state")

@@ -248,9 +248,10 @@ def test_what_cannot_run_changes_nothing_and_a_step_that_fails_names_its_vertex(
                                                                ("Enable", "kinect"), ("MoveAbsH", 1, 2, 0.3, 0))), 4)
     assert (result.outcome, result.failed_vertex, result.failed_action, result.last_completed_vertex) == (
         "failed", 2, "Enable", 1)
-    assert result.message == "vertex 2: Enable(kinect): kinect is finalized (offline): it cannot be activated"
+    assert result.message == "vertex 2: Enable(kinect): kinect is finalized (offline): it cannot be made active"
     assert states_of(feedback) == [(1, "START"), (1, "SUCCESS"), (2, "START"), (2, "FAILED")]
-    assert feedback[-1].cp3_feedback == "2:Enable(kinect):FAILED: kinect is finalized (offline): it cannot be activated"
+    assert feedback[-1].cp3_feedback == \
+        "2:Enable(kinect):FAILED: kinect is finalized (offline): it cannot be made active"
     assert robot.state("laserscan_nodelet") == "inactive" and goals(robot.navigation.output()) == []
     assert wait_until(lambda: robot.statuses()[-1] == ("offline", "failed", 1, ""), TIMEOUT_S)
 
