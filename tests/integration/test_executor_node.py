@@ -302,6 +302,15 @@ def test_a_new_plan_preempts_the_running_one_and_cancel_stops_it(
     assert endings(robot.navigation.output())[-1] == ("far_3", "canceled")
     assert wait_until(lambda: robot.statuses()[-1][:2] == ("third", "canceled"), TIMEOUT_S)
 
+    # a resumed plan starts at its start_vertex; one not on the way is refused
+    two_moves = vertices(("MoveAbsH", 1, 0, 0.24, 0, "w5"), ("MoveAbsH", 2, 0, 0.24, 0, "w6"))
+    result, feedback = robot.run(GraphGoal("resumed", two_moves, start_vertex=2), 2)
+    assert (result.outcome, result.last_completed_vertex) == ("succeeded", 3)
+    assert states_of(feedback) == [(2, "START"), (2, "SUCCESS")] and goals(robot.navigation.output())[-1][0] == "w6"
+    result, _ = robot.run(GraphGoal("lost", two_moves, start_vertex=7), 0)
+    assert (result.outcome, result.failed_vertex) == ("rejected", 7)
+    assert result.message.startswith("vertex 7: start_vertex 7 is not a vertex on the way from the start vertex 1")
+
 
 def test_an_executor_stops_cleanly_under_a_move_and_a_move_fails_when_navigation_dies(
         ros: RosTest, rclpy_context: Context, spinner: Spinner) -> None:
