@@ -8,7 +8,6 @@ the value, so the command exits 2 with one line and nothing has been started.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -16,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from adaptation_manager.errors import InvalidInputError
+from adaptation_manager.execution.graph_files import load_graph_file
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle, Configuration, find_configuration
 from coadapt.graph_spec import COMPONENT_MODULES, EXECUTOR, MANAGER, NAVIGATION, PLANNER
 from coadapt.perturbation_syntax import (
@@ -173,46 +173,10 @@ def bring_up(configuration: Configuration, style: ArchitecturalStyle) -> tuple[t
 
 
 def read_instructions(path: Path, configuration: Configuration, style: ArchitecturalStyle) -> InstructionPlan:
-    """--instructions FILE: the CP3 executor's text (`P(V(1, do ... then 2)::...::nil)`) or our
-    JSON vertices ({"vertices": [{"id", "action", "args", "next"}]}, as `coadapt plan --json`
-    writes a plan's instruction graph). The whole graph is checked by the executor before it
-    moves anything; here only what makes the file unusable.
-
-    INTEGRATION POINT: adaptation_manager.execution.cp3_text (the .ig parser and checker,
-    written in parallel) should check the CP3 text here, so a bad graph exits 2 before anything
-    starts; until then the executor's refusal ends the run as failed."""
-    option = "--instructions"
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise InvalidInputError(f"{option}: cannot read {path}: {exc.strerror or exc}") from None
-    if len(data) > MAX_INSTRUCTIONS_BYTES:
-        raise InvalidInputError(f"{option}: {path} is larger than {MAX_INSTRUCTIONS_BYTES} bytes")
-    try:
-        text = data.decode("utf-8").strip()
-    except UnicodeDecodeError:
-        raise InvalidInputError(f"{option}: {path} is not UTF-8 text") from None
-    steps = bring_up(configuration, style)
-    if text.startswith("P("):
-        if not text.endswith("nil)"):
-            raise InvalidInputError(f"{option}: {path}: a CP3 instruction graph ends with 'nil)'")
-        return InstructionPlan(bring_up=steps, cp3_text=text)
-    try:
-        graph = json.loads(text)
-    except ValueError:
-        raise InvalidInputError(f"{option}: {path}: neither a CP3 instruction graph ('P(V(1, ...)::nil)') "
-                                "nor JSON vertices") from None
-    vertices = graph.get("vertices") if isinstance(graph, dict) else None
-    if isinstance(graph, dict) and isinstance(graph.get("instructions"), dict):  # `coadapt plan --json`
-        vertices = graph["instructions"].get("vertices")
-    if not isinstance(vertices, list) or not vertices:
-        raise InvalidInputError(f"{option}: {path}: expected {{\"vertices\": [...]}} with at least one vertex")
-    parsed = []
-    for i, v in enumerate(vertices):
-        ok = (isinstance(v, dict) and isinstance(v.get("id"), int) and isinstance(v.get("action"), str)
-              and isinstance(v.get("args", []), list) and (v.get("next") is None or isinstance(v.get("next"), int)))
-        if not ok:
-            raise InvalidInputError(f"{option}: {path}: vertices[{i}]: needs an integer id, an action, a list of "
-                                    f"args and an integer (or null) next, got {quoted(v)}")
-        parsed.append((v["id"], v["action"], tuple(str(a) for a in v.get("args", [])), v.get("next") or 0))
-    return InstructionPlan(bring_up=steps, vertices=tuple(parsed))
+    """--instructions FILE: the CP3 executor's text (`P(V(1, do ... then 2)::...::nil)`), our JSON
+    vertices, or a `coadapt plan --json` output, parsed and checked whole before anything starts
+    (adaptation_manager.execution.graph_files), so a malformed graph or an action the executor
+    cannot perform exits 2 naming the vertex and the action."""
+    loaded = load_graph_file(path, style)
+    vertices = tuple((v.id, v.action, tuple(str(a) for a in v.args), v.next or 0) for v in loaded.goal.instructions)
+    return InstructionPlan(bring_up=bring_up(configuration, style), cp3_text=loaded.goal.cp3_text, vertices=vertices)

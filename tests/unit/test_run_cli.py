@@ -70,7 +70,7 @@ BAD_RUNS: list[tuple[list[str] | None, str]] = [
     ([*RUN, "--seed", "-1"], "must be at least 0"),
     ([*RUN, "--domain-id", "300"], "--domain-id: must be within 0..232, got 300"),
     ([*RUN, "--time-limit", "0"], "--time-limit: must be positive"),
-    ([*RUN, "--instructions", "missing.ig"], "--instructions: cannot read missing.ig"),
+    ([*RUN, "--instructions", "missing.ig"], "missing.ig: cannot read instruction graph"),
     ([*RUN, "--instructions", "x.ig", "--adaptation", "none"], "--adaptation: not used with --instructions"),
     ([*RUN, "--map", "missing.json"], "missing.json"),
 ]
@@ -245,10 +245,10 @@ def test_instruction_files_in_both_forms(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(("content", "named"), [
-    ("P(V(1, do MoveAbsH(1, 2, 0.3, 0) then 2)", "ends with 'nil)'"),
-    ("hello", "neither a CP3 instruction graph"),
+    ("P(V(1, do MoveAbsH(1, 2, 0.3, 0) then 2)", "bad.ig"),
+    ("hello", "bad.ig"),
     ('{"vertices": []}', "at least one vertex"),
-    ('{"vertices": [{"id": "1", "action": "End"}]}', "vertices[0]: needs an integer id"),
+    ("P(V(1, do Say(%hello%) then 2),\nV(2, end)::nil)", "vertex 1"),
 ])
 def test_bad_instruction_files_are_named(content: str, named: str, tmp_path: Path) -> None:
     style = load_style()
