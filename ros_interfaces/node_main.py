@@ -1,12 +1,14 @@
 """How every node process of the stack starts, spins and stops.
 
 - DDS stays on this machine: ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless the user set it.
-- SIGINT and SIGTERM (rclpy handles both) end the spin; the nodes say goodbye (their dying
-  heartbeats), the executor is shut down and the nodes destroyed before rclpy, so no spin
-  thread is left to abort the interpreter (exit 134).
-- rclpy shuts the context down from its own signal thread, so the spin may also end in an
-  RCLError or a failed message conversion half-way: once the context is down that is a stop,
-  not a crash (exit 0); while it is up, the error is real and is raised.
+- SIGINT and SIGTERM end the spin through our own handlers (rclpy's are not installed: they
+  shut the context down at once, and the nodes could no longer say goodbye). Then the nodes
+  send their last words (dying heartbeats) while the context is still up, the executor is shut
+  down and the nodes destroyed before rclpy, so no spin thread is left to abort the interpreter
+  (exit 134).
+- Should the context go down under the spin anyway (rclpy.shutdown from elsewhere), an RCLError
+  or a failed message conversion half-way is a stop, not a crash (exit 0); while the context is
+  up, an error is real and is raised.
 - A node that cannot start with its parameters raises StartupError: one line on stderr naming
   the node, exit 2.
 """
@@ -14,14 +16,19 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Sequence
+from types import FrameType
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 EXIT_BAD_PARAMETERS = 2
+SPIN_SLICE_S = 0.1  # how soon a stop request is seen by the spin loop
 
 
 class StartupError(ValueError):
@@ -52,11 +59,20 @@ def run_nodes(makers: Sequence[tuple[str, Callable[[], Node]]], argv: Sequence[s
               threads: int = 1) -> int:
     """run_node for several (name, factory) nodes in one executor (the probes' host process)."""
     ros_environment_defaults()
-    rclpy.init(args=list(argv) if argv is not None else sys.argv)
+    stop = threading.Event()
+
+    def request_stop(_signum: int, _frame: FrameType | None) -> None:
+        stop.set()
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, request_stop)
+    rclpy.init(args=list(argv) if argv is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     nodes: list[Node] = []
     executor = MultiThreadedExecutor(num_threads=threads) if threads > 1 else SingleThreadedExecutor()
     try:
         for name, make in makers:
+            if stop.is_set():
+                return 0
             try:
                 nodes.append(make())
             except StartupError as exc:
@@ -64,7 +80,8 @@ def run_nodes(makers: Sequence[tuple[str, Callable[[], Node]]], argv: Sequence[s
                 return EXIT_BAD_PARAMETERS
         for node in nodes:
             executor.add_node(node)
-        executor.spin()
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_SLICE_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception:

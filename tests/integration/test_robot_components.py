@@ -325,7 +325,10 @@ def _existing_components() -> list[str]:
 
 def test_the_running_graph_is_the_styles(ros: RosTest, rclpy_context: Context, spinner: Spinner) -> None:
     """Each component node publishes and subscribes exactly the style's topics (among all the
-    topics the style names; heartbeats, lifecycle events and device inputs are not the style's)."""
+    topics the style names; heartbeats, lifecycle events and device inputs are not the style's).
+    A localization also hears its own output topic, `pose`, to start where the last one left off:
+    that is a handover, not a data flow of the architecture, so a component's own outputs are not
+    counted among its inputs."""
     import rclpy
     from rclpy.node import NodeNameNonExistentError
 
@@ -346,7 +349,7 @@ def test_the_running_graph_is_the_styles(ros: RosTest, rclpy_context: Context, s
 
     def graph(component: str) -> tuple[set[str], set[str]]:
         publishes, subscribes = endpoints(component)
-        return publishes & style_topics, subscribes & style_topics
+        return publishes & style_topics, (subscribes - publishes) & style_topics
 
     def expected(component: str) -> tuple[set[str], set[str]]:
         spec = STYLE.of(component)
