@@ -85,7 +85,7 @@ def run_mission(request: RunRequest) -> int:
         request.exits.append(report)
         if report.name == SIMULATOR:
             simulator_gone.append(report)
-        elif report.name in RESTARTABLE and report.restart_in_s is None and not report.killed:
+        elif report.name in RESTARTABLE and report.restart_in_s is None:
             given_up.append(report)
 
     supervisor = Supervisor(request.out_dir / "logs", supervised_environment(request.domain_id), on_exit=on_exit)

@@ -57,7 +57,7 @@ class ExitReport:
 
     name: str
     returncode: int
-    killed: bool  # by kill(): on purpose, never restarted
+    killed: bool  # by kill(): on purpose (a restartable process still comes back, as after a crash)
     restart_in_s: float | None  # None: it stays down
     restarts: int  # restarts so far (before this one)
 
@@ -187,7 +187,7 @@ class Supervisor:
                         continue
                     child.returncode = code
                     delay: float | None = None
-                    if child.spec.restartable and not child.killed and child.restarts < len(self.backoff_s):
+                    if child.spec.restartable and child.restarts < len(self.backoff_s):
                         delay = self.backoff_s[child.restarts]
                         child.restart_at = now + delay
                     reports.append(ExitReport(child.spec.name, code, child.killed, delay, child.restarts))
@@ -222,14 +222,14 @@ class Supervisor:
     # ---- killing and stopping ---------------------------------------------------------------
 
     def kill(self, name: str) -> bool:
-        """SIGKILL the process `name` (and its group) now and never restart it; False when no such
-        process is running."""
+        """SIGKILL the process `name` (and its group) now, as a crash would: a restartable process
+        (planner, executor, manager) comes back under the restart policy, any other stays down;
+        False when no such process is running."""
         with self._lock:
             child = self._children.get(name)
             if child is None or child.popen is None or child.popen.poll() is not None:
                 return False
             child.killed = True
-            child.restart_at = None
             self.shm.note([child.popen.pid])
             _signal_group(child.popen, signal.SIGKILL)
         return True

@@ -147,8 +147,10 @@ def test_a_restarted_child_runs_again_with_a_new_pid(supervisor: Supervisor, rep
     assert (report.name, report.returncode, report.killed) == ("manager", -signal.SIGKILL, False)
 
 
-def test_a_killed_child_is_not_restarted(supervisor: Supervisor, reports: list[ExitReport]) -> None:
-    supervisor.start(python("amcl", LOOP, restartable=True))
+def test_a_killed_component_stays_dead_and_a_killed_manager_comes_back(supervisor: Supervisor,
+                                                                      reports: list[ExitReport]) -> None:
+    supervisor.start(python("amcl", LOOP))
+    supervisor.start(python("executor", LOOP, restartable=True))
     supervisor.start_monitor()
     assert wait_until(lambda: ready(supervisor, "amcl"))
     assert supervisor.kill("amcl")
@@ -158,6 +160,12 @@ def test_a_killed_child_is_not_restarted(supervisor: Supervisor, reports: list[E
     assert reports[0].killed and reports[0].restart_in_s is None and reports[0].returncode == -signal.SIGKILL
     assert not supervisor.kill("amcl")  # nothing left to kill
     assert not supervisor.kill("nobody")
+    assert wait_until(lambda: ready(supervisor, "executor"))
+    first = supervisor.pids()["executor"]
+    assert supervisor.kill("executor")
+    assert wait_until(lambda: supervisor.pids().get("executor", first) != first)
+    executor_exit = reports[-1]
+    assert executor_exit.name == "executor" and executor_exit.killed and executor_exit.restart_in_s is not None
 
 
 def test_children_get_the_domain_and_localhost_discovery(tmp_path: Path) -> None:
