@@ -18,6 +18,7 @@ import contextlib
 import math
 import os
 import threading
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -55,6 +56,11 @@ from ros_interfaces import qos
 TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
 HANDLED_BY = "runner"
 SERVER_CHECK_PERIOD_S = 0.5  # wall
+# A goal unanswered this long (wall) is sent again: Fast DDS may lose the first requests or
+# answers between a new client and a server though the server showed as ready. Resending a graph
+# is safe: the executor's new goal preempts the first, and component changes are idempotent.
+GOAL_ANSWER_TIMEOUT_S = 3.0
+GOAL_ATTEMPTS = 5
 
 
 def seconds(stamp: Time) -> float:
@@ -111,6 +117,9 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.create_subscription(Perturbation, "perturbation", self._on_perturbation, qos.command_qos())
         self.instructions = instructions
         self._goals_sent = 0
+        self._attempt = 0  # only the latest attempt's answers count
+        self._unanswered_since: float | None = None
+        self._resends = 0
         if instructions is not None:
             self.executor_client = ActionClient(self, ExecuteInstructions, "execute_instructions")
             self._server_timer = self.create_timer(SERVER_CHECK_PERIOD_S, self._send_when_ready,
@@ -190,10 +199,21 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
     # ---- a given instruction graph (--instructions) ---------------------------------------------
 
     def _send_when_ready(self) -> None:
-        if not self.clock_seen.is_set() or not self.executor_client.server_is_ready():
+        """Send the first graph once the executor is there; later, resend one left unanswered."""
+        if self._goals_sent == 0:
+            if self.clock_seen.is_set() and self.executor_client.server_is_ready():
+                self._send_next()
             return
-        self._server_timer.cancel()
-        self._send_next()
+        since = self._unanswered_since
+        if since is not None and time.monotonic() - since > GOAL_ANSWER_TIMEOUT_S:
+            if self._resends >= GOAL_ATTEMPTS:
+                self._unanswered_since = None
+                self._finish(False, f"the executor never answered (asked {GOAL_ATTEMPTS + 1} times)")
+                return
+            self._resends += 1
+            self._goals_sent -= 1
+            self.note("no answer from the executor: sending the graph again")
+            self._send_next()
 
     def _send_next(self) -> None:
         plan = self.instructions
@@ -209,17 +229,25 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
                                  for i, a, args, n in plan.vertices]
         self._goals_sent += 1
         self.note(f"sending instruction graph {goal.plan_id!r} to the executor")
+        self._attempt += 1
+        self._unanswered_since = time.monotonic()
         future = self.executor_client.send_goal_async(goal)
-        future.add_done_callback(lambda f, plan_id=goal.plan_id: self._on_goal_response(f, plan_id))
+        future.add_done_callback(lambda f, plan_id=goal.plan_id, attempt=self._attempt:
+                                 self._on_goal_response(f, plan_id, attempt))
 
-    def _on_goal_response(self, future: Future, plan_id: str) -> None:
+    def _on_goal_response(self, future: Future, plan_id: str, attempt: int) -> None:
+        if attempt != self._attempt:
+            return  # an answer to a graph sent again since
+        self._unanswered_since = None
         handle = future.result()
         if handle is None or not handle.accepted:
             self._finish(False, f"the executor refused instruction graph {plan_id!r}")
             return
-        handle.get_result_async().add_done_callback(lambda f: self._on_result(f, plan_id))
+        handle.get_result_async().add_done_callback(lambda f: self._on_result(f, plan_id, attempt))
 
-    def _on_result(self, future: Future, plan_id: str) -> None:
+    def _on_result(self, future: Future, plan_id: str, attempt: int) -> None:
+        if attempt != self._attempt:
+            return
         response = future.result()
         result = response.result if response is not None else None
         if result is None or not result.success:

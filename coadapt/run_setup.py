@@ -165,9 +165,10 @@ def start_pose(world: WorldMap, start: str) -> tuple[float, float, float]:
 
 
 def bring_up(configuration: Configuration, style: ArchitecturalStyle) -> tuple[tuple[str, tuple[str, ...]], ...]:
-    """The instructions that start `configuration` (producers first) and set its speed."""
-    steps: list[tuple[str, tuple[str, ...]]] = [
-        ("Enable", (name,)) for name in style.enable_order if name in configuration.components]
+    """The instructions that start navigation, then `configuration` (producers first), and set
+    its speed."""
+    steps: list[tuple[str, tuple[str, ...]]] = [("Enable", (NAVIGATION,))]
+    steps += [("Enable", (name,)) for name in style.enable_order if name in configuration.components]
     steps.append(("SetSpeed", (f"{configuration.speed_mps:g}",)))
     return tuple(steps)
 

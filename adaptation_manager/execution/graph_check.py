@@ -48,6 +48,9 @@ from adaptation_manager.knowledge.architecture import ArchitecturalStyle
 
 MAX_SPEED_MPS = 1.0  # the navigation node's `speed` range is 0 < speed ≤ 1
 SENSOR_ALIASES = {"cameras": "camera"}  # CP3's robot had two cameras, switched together
+# The navigation component is a lifecycle node too, enabled at bring-up, but not part of the
+# style's configurations (its speed is their parameter): it is switched first on, last off.
+NAVIGATION = "navigation"
 MAP_SERVERS = ("mapserver", "mapserverobs")  # CP3's node ids (lower-cased) for its map servers
 OUR_ACTIONS = ("Enable", "Disable", "SetSpeed", "MoveAbsH", "SetReconfiguring", "Deadline", "End",
                "SetSensor", "StartNodes", "KillNodes")
@@ -552,8 +555,11 @@ def _component(enable: bool) -> Callable[[Arguments, ArchitecturalStyle, frozens
     def read(args: Arguments, style: ArchitecturalStyle, _named: frozenset[str]) -> Operation:
         args.count(1)
         name = args.text(0, "the component")
+        if name == NAVIGATION:
+            return Activate((name,)) if enable else Deactivate((name,))
         if name not in style.component_names:
-            raise _BadArgument(f"unknown component {name!r} (known: {', '.join(style.component_names)})")
+            raise _BadArgument(f"unknown component {name!r} (known: {', '.join(style.component_names)}, "
+                               f"{NAVIGATION})")
         return _change((name,), enable, style)
     return read
 
@@ -612,6 +618,7 @@ def _safe_order(steps: list[Step], style: ArchitecturalStyle) -> tuple[list[Step
     """Every maximal run of component changes put in a safe order (kept as written when it is
     one); the steps, notes on what moved, and the index ranges that were reordered."""
     needs = requirements(style)
+    needs.setdefault(NAVIGATION, frozenset())
     result: list[Step] = []
     notes: list[str] = []
     reordered: list[tuple[int, int]] = []

@@ -56,6 +56,7 @@ from std_msgs.msg import Bool, Float64
 
 from adaptation_manager.errors import InvalidInputError
 from adaptation_manager.execution.graph_check import (
+    NAVIGATION,
     Activate,
     Deactivate,
     Deadline,
@@ -182,6 +183,10 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             name: (self.create_client(GetState, f"{name}/get_state", callback_group=self._client_group),
                    self.create_client(ChangeState, f"{name}/change_state", callback_group=self._client_group))
             for name in self.style.component_names}
+        # Enable/Disable(navigation): the navigation node, whatever its name (a lifecycle node too)
+        self._lifecycle[NAVIGATION] = (
+            self.create_client(GetState, f"{self.navigation}/get_state", callback_group=self._client_group),
+            self.create_client(ChangeState, f"{self.navigation}/change_state", callback_group=self._client_group))
         self._speed_client = self.create_client(SetParameters, f"{self.navigation}/set_parameters",
                                                 callback_group=self._client_group)
         # rclpy 7.1.6's ActionClient records a request's sequence number only after sending it,

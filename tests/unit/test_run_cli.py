@@ -220,12 +220,13 @@ def test_the_start_pose_faces_the_first_neighbour() -> None:
     assert (x, y) == (here.x, here.y) and math.isfinite(theta)
 
 
-def test_bring_up_enables_producers_first_then_sets_the_speed() -> None:
+def test_bring_up_enables_navigation_then_producers_first_then_sets_the_speed() -> None:
     style = load_style()
     configuration = next(c for c in synthesize(style) if c.id == "aruco-camera-headlamp-35")
     steps = bring_up(configuration, style)
     enabled = [args[0] for action, args in steps if action == "Enable"]
-    assert set(enabled) == {"camera", "marker_recognizer", "aruco", "headlamp"}
+    assert enabled[0] == "navigation"
+    assert set(enabled[1:]) == {"camera", "marker_recognizer", "aruco", "headlamp"}
     assert enabled.index("camera") < enabled.index("marker_recognizer") < enabled.index("aruco")
     assert steps[-1] == ("SetSpeed", ("0.35",))
 
