@@ -41,6 +41,9 @@ class GoalOutcome(Enum):
 @dataclass(frozen=True)
 class GoalLimits:
     lost_after_s: float = 5.0
+    # ...and at least this much wall time: at a high real-time factor 5 s of simulated time pass
+    # in a fraction of a second, and a middleware delay (a loaded machine) is not a lost robot
+    lost_after_wall_s: float = 2.0
     blocked_after_s: float = 60.0
     progress_m: float = 0.25
     timeout_factor: float = 3.0
@@ -90,6 +93,7 @@ class WaypointGoal:
         self.outcome: GoalOutcome | None = None
         self.distance_left_m = math.nan
         self._last_pose_s = now_s
+        self._last_pose_wall_s: float | None = None
         self._best_m = math.inf
         self._progress_s = now_s
         self._deadline_s: float | None = None
@@ -113,16 +117,21 @@ class WaypointGoal:
             self.outcome = outcome
         return self._stopped()
 
-    def step(self, now_s: float, pose: Pose | None, scan: LaserScan | None) -> GoalStep:
-        """The command for this tick; the goal's outcome once it is over."""
+    def step(self, now_s: float, pose: Pose | None, scan: LaserScan | None, wall_s: float | None = None) -> GoalStep:
+        """The command for this tick; the goal's outcome once it is over. `wall_s` (a monotonic
+        wall clock) sets a floor under the lost timeout; without it (headless) sim time alone."""
         if self.outcome is not None:
             return self._stopped()
         lim = self.limits
+        if self._last_pose_wall_s is None:
+            self._last_pose_wall_s = wall_s
         if pose is None:
-            if now_s - self._last_pose_s >= lim.lost_after_s:
+            waited_wall = math.inf if wall_s is None or self._last_pose_wall_s is None \
+                else wall_s - self._last_pose_wall_s
+            if now_s - self._last_pose_s >= lim.lost_after_s and waited_wall >= lim.lost_after_wall_s:
                 return self.finish(GoalOutcome.LOST)
             return GoalStep(0.0, 0.0, None, self.distance_left_m, "waiting for a pose")
-        self._last_pose_s = now_s
+        self._last_pose_s, self._last_pose_wall_s = now_s, wall_s
         distance = math.hypot(self.x - pose.x, self.y - pose.y)
         self.distance_left_m = distance
         if self._deadline_s is None:
@@ -157,25 +166,33 @@ class WaypointGoal:
 
 class EstimateTracker:
     """The pose navigation drives on: the latest estimate that was not lost, carried forward by
-    odometry, for at most `stale_after_s` after it arrived (then None: the localization went quiet)."""
+    odometry, for at most `stale_after_s` after it arrived (then None: the localization went quiet).
+    With a wall clock given, an estimate is stale only once `stale_after_wall_s` of wall time
+    passed as well: at a high real-time factor a second of sim time is a tenth of a wall second,
+    less than a loaded machine may delay a message."""
 
-    def __init__(self, stale_after_s: float = 1.0) -> None:
+    def __init__(self, stale_after_s: float = 1.0, stale_after_wall_s: float = 0.5) -> None:
         self.stale_after_s = stale_after_s
+        self.stale_after_wall_s = stale_after_wall_s
         self.odom: Pose | None = None
         self._fix: PoseFix | None = None
         self._fix_s = -math.inf
+        self._fix_wall_s: float | None = None
 
     def on_odometry(self, odom: Pose) -> None:
         self.odom = odom
 
-    def on_estimate(self, pose: Pose, lost: bool, now_s: float) -> None:
+    def on_estimate(self, pose: Pose, lost: bool, now_s: float, wall_s: float | None = None) -> None:
         """An estimate arrived at `now_s`; a lost one makes the pose unusable at once."""
         if lost or self.odom is None:
             self._fix, self._fix_s = None, -math.inf
             return
-        self._fix, self._fix_s = PoseFix(pose, self.odom), now_s
+        self._fix, self._fix_s, self._fix_wall_s = PoseFix(pose, self.odom), now_s, wall_s
 
-    def pose(self, now_s: float) -> Pose | None:
-        if self._fix is None or self.odom is None or not 0.0 <= now_s - self._fix_s <= self.stale_after_s:
-            return None  # none, stale, or from before the clock went back (a restarted simulator)
+    def pose(self, now_s: float, wall_s: float | None = None) -> Pose | None:
+        if self._fix is None or self.odom is None or now_s < self._fix_s:
+            return None  # none, or from before the clock went back (a restarted simulator)
+        age_wall = math.inf if wall_s is None or self._fix_wall_s is None else wall_s - self._fix_wall_s
+        if now_s - self._fix_s > self.stale_after_s and age_wall > self.stale_after_wall_s:
+            return None  # stale: the localization went quiet
         return self._fix.now(self.odom)

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import sys
 import threading
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -152,7 +153,7 @@ class NavigationComponent(ManagedComponent):
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
         pose, covariance = estimate_of(msg)
         with self._lock:
-            self._tracker.on_estimate(pose, says_lost(covariance), self._now_s())
+            self._tracker.on_estimate(pose, says_lost(covariance), self._now_s(), time.monotonic())
 
     def _on_odom(self, msg: Odometry) -> None:
         odom = odometry_pose(msg)
@@ -231,8 +232,8 @@ class NavigationComponent(ManagedComponent):
         if not self.is_active:
             return
         with self._lock:
-            now = self._now_s()
-            pose = self._tracker.pose(now)
+            now, wall = self._now_s(), time.monotonic()
+            pose = self._tracker.pose(now, wall)
             running = self._running
             if running is None:
                 step: GoalStep | None = None
@@ -241,7 +242,7 @@ class NavigationComponent(ManagedComponent):
                 running.why = "cancel requested"
             else:
                 scan = self._scan if self._scan is not None and now - self._scan.stamp_s <= SCAN_STALE_S else None
-                step = running.goal.step(now, pose, scan)
+                step = running.goal.step(now, pose, scan, wall)
             if step is not None and step.outcome is not None and self._running is running:
                 self._running = None
         if (pose is not None) != self._had_pose:

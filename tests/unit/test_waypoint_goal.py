@@ -141,3 +141,17 @@ def test_the_tracker_carries_a_good_estimate_until_it_is_stale() -> None:
     assert tracker.pose(0.5) is None, "from the future: time went back"
     tracker.on_estimate(Pose(5.0, 5.0, 0.0), lost=True, now_s=2.2)
     assert tracker.pose(2.2) is None, "lost is not driven on"
+
+
+def test_with_a_wall_clock_a_middleware_delay_is_not_a_lost_robot() -> None:
+    """At 10x real time, 5 s of sim time without a pose is half a wall second: lost only once
+    the wall-time floor has passed as well; and an estimate is stale only after both clocks say so."""
+    goal = WaypointGoal("w2", 5.0, 0.0, math.nan, 0.35, now_s=0.0)
+    goal.step(0.0, Pose(0.0, 0.0, 0.0), None, wall_s=100.0)
+    assert goal.step(6.0, None, None, wall_s=100.6).outcome is None
+    assert goal.step(7.0, None, None, wall_s=102.1).outcome is GoalOutcome.LOST
+    tracker = EstimateTracker(stale_after_s=1.0, stale_after_wall_s=0.5)
+    tracker.on_odometry(Pose(0.0, 0.0, 0.0))
+    tracker.on_estimate(Pose(1.0, 1.0, 0.0), lost=False, now_s=10.0, wall_s=50.0)
+    assert tracker.pose(12.0, wall_s=50.2) is not None, "2 s of sim time but 0.2 s of wall time"
+    assert tracker.pose(12.0, wall_s=50.6) is None
