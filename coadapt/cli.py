@@ -171,8 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="perturbation at simulated time T, e.g. \"30 sensor-fail kinect\" (repeatable)")
     run.add_argument("--instructions", type=Path, metavar="FILE",
                      help="run this instruction graph (CP3 .ig text or JSON vertices) instead of planning")
-    run.add_argument("--rtf", type=finite_float, default=10.0, metavar="X",
-                     help="simulated seconds per wall second (default 10)")
+    run.add_argument("--rtf", type=finite_float, default=5.0, metavar="X",
+                     help="simulated seconds per wall second (default 5: on two cores the whole graph keeps up, "
+                          "and a message delay costs the control loop little)")
     run.add_argument("--seed", type=int_between(0, MAX_SIM_SEED), default=0)
     run.add_argument("--domain-id", type=integer, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 0)")
     run.add_argument("--time-limit", type=finite_float, default=DEFAULT_TIME_LIMIT_S, metavar="S",
