@@ -169,8 +169,7 @@ def arg_text(value: object) -> str:
     if isinstance(value, float):
         if not math.isfinite(value):
             raise ValueError(f"instruction argument is not a finite number: {value!r}")
-        text = format(Decimal(repr(value)), "f")
-        return text if text != "-0" else "0"
+        return format(Decimal(repr(value + 0.0)), "f")  # + 0.0: -0.0 is 0.0
     return str(value)
 
 
