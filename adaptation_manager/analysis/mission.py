@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
 from adaptation_manager.analysis.triggers import (
@@ -34,7 +35,7 @@ from adaptation_manager.analysis.triggers import (
 )
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle, Configuration
 from adaptation_manager.knowledge.runtime_model import ModelOperation, Observation, RuntimeModel
-from adaptation_manager.planning.service import OK, InstructionRecord, PlanAnswer, PlanQuery, arg_text
+from adaptation_manager.planning.service import OK, InstructionRecord, PlanAnswer, PlanQuery, arg_text, preference_of
 
 STARTING, EXECUTING, ADAPTING, REACHED, FAILED = "starting", "executing", "adapting", "reached", "failed"
 IDLE, RUNNING, SUCCEEDED = "idle", "running", "succeeded"
@@ -52,6 +53,28 @@ class MissionSpec:
     deadline_s: float | None = None  # sim time the robot must arrive by
     battery_planning: bool = True  # plan with the observed charge (and adapt when it runs short)
     battery_capacity_mwh: float = math.inf
+
+
+def check_spec(spec: MissionSpec, model: RuntimeModel, configurations: dict[str, Configuration],
+               preferences: Iterable[str]) -> MissionSpec:
+    """`spec` if the mission can run on this map; ValueError naming the parameter and value."""
+    for name, waypoint in (("start", spec.start), ("target", spec.target)):
+        if waypoint not in model.world.waypoints:
+            raise ValueError(f"{name}: unknown waypoint {waypoint!r} in map {model.world.name!r}")
+    if spec.start == spec.target:
+        raise ValueError(f"target: the robot starts at {spec.target!r} already")
+    if spec.configuration not in configurations:
+        raise ValueError(f"configuration: unknown configuration {spec.configuration!r} "
+                         f"(known: {', '.join(configurations)})")
+    known = list(preferences)
+    if preference_of(spec.preference) not in known:
+        raise ValueError(f"preference: unknown preference {spec.preference!r} "
+                         f"(known: {', '.join(f'favor-{p}' for p in known)})")
+    if spec.mode not in MODES:
+        raise ValueError(f"adaptation: unknown mode {spec.mode!r} (known: {', '.join(MODES)})")
+    if spec.deadline_s is not None and not (math.isfinite(spec.deadline_s) and spec.deadline_s > 0):
+        raise ValueError(f"deadline_s: must be 0 (none) or a positive sim time in seconds, got {spec.deadline_s}")
+    return spec
 
 
 @dataclass(frozen=True)
@@ -147,13 +170,23 @@ class ActivePlan:
     time_s: float = math.nan
     consumed_mwh: float = math.nan
     last_completed_vertex: int = 0
-    reconfiguring: bool = False
+    block_started: bool = False  # the executor started the reconfiguration block
     seen_running: bool = False  # the executor's status showed it running (so idle means a restart)
     following: bool = False  # resumed without our own goal: results come from the status
 
     @property
     def is_bringup(self) -> bool:
         return not self.path
+
+    @property
+    def reconfiguring(self) -> bool:
+        """Inside the reconfiguration block: started, its closing SetReconfiguring(0) not done.
+        Read from progress, which only grows, so feedback arriving out of order cannot wedge it."""
+        end = next((i.id for i in self.instructions if i.action == "SetReconfiguring" and i.args[:1] == ("0",)), 0)
+        started = self.block_started or any(
+            i.action == "SetReconfiguring" and i.args[:1] == ("1",) and i.id <= self.last_completed_vertex
+            for i in self.instructions)
+        return started and self.last_completed_vertex < end
 
     def vertex(self, vertex_id: int) -> InstructionRecord | None:
         for instruction in self.instructions:
@@ -323,7 +356,7 @@ class MissionControl:
         if instruction is None:
             return []
         if feedback.state == "START" and instruction.action == "SetReconfiguring" and instruction.args[:1] == ("1",):
-            plan.reconfiguring = True
+            plan.block_started = True
         if feedback.state == "SUCCESS":
             self._progress(plan, feedback.vertex)
         return self._assess()
@@ -371,8 +404,7 @@ class MissionControl:
         view = replace(self._view(plan), failure=failure, failure_stamp_s=self.now_s)
         trigger = self.triggers.decide(self.model, view) or Trigger(
             INSTRUCTION_FAILED, (INSTRUCTION_FAILED, plan.plan_id, failure), failure, self.now_s)
-        plan.reconfiguring = False  # the block will not end: plan from the configuration before it
-        return self._replan(trigger)
+        return self._replan(trigger)  # mid-block: from the configuration before it
 
     def on_plan(self, answer: PlanAnswer) -> list[Command]:
         trigger, self.planning = self.planning, None
@@ -424,7 +456,6 @@ class MissionControl:
             self._apply(self.model.set_location(instruction.waypoint, self.now_s))
             self.failures_without_progress = 0
         elif instruction.action == "SetReconfiguring" and instruction.args[:1] == ("0",):
-            plan.reconfiguring = False
             if plan.configuration != self.model.configuration:
                 self._apply(self.model.set_configuration(plan.configuration, self.now_s))
         elif plan.is_bringup and instruction.action == "End" and plan.configuration != self.model.configuration:
@@ -467,8 +498,9 @@ class MissionControl:
                 self._say(f"trigger {trigger.kind} ({trigger.detail}): adaptation is off, keeping {plan.plan_id}")
                 return []
             self.pending = trigger
+            if plan.reconfiguring:
+                self._say(f"trigger {trigger.kind} waits for the reconfiguration to end")
         if plan.reconfiguring:
-            self._say(f"trigger {self.pending.kind} waits for the reconfiguration to end")
             return []
         if self.model.location == self.spec.target:
             self.pending = None
