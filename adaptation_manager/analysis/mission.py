@@ -14,7 +14,10 @@ Resume: `begin` is given what a (re)started manager can read, the executor's lat
 the last mission status (with the plan's graph when it is known), and continues from the last
 completed instruction: follows a plan the executor is still running; re-sends the rest of a plan
 it is not running (from the vertex after the last completed one); re-plans from the last waypoint
-when the graph is not known.
+when the graph is not known. With the executor's status alone (a latched topic's last value goes
+with the process that published it, so a restarted manager never reads its own), it re-plans from
+the last waypoint that status names, in the configuration the components are seen running, and
+skips the bring-up. An executor that restarts under a running manager gets the rest of the plan.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from adaptation_manager.analysis.triggers import (
     INITIAL,
     INSTRUCTION_FAILED,
     MODES,
+    RESUMED,
     PlanView,
     Trigger,
     Triggers,
@@ -284,6 +288,9 @@ class MissionControl:
         if mission is not None:
             self._say(f"not resuming mission status {mission.state} {mission.start}->{mission.target}: "
                       "another mission or over")
+        elif execution is not None and execution.plan_id and execution.state != IDLE \
+                and not execution.plan_id.startswith(f"{self.instance}-"):
+            return self._resume_from_execution(execution)
         configuration = self.configurations[self.spec.configuration]
         self.active = ActivePlan(f"{self.instance}-bringup", bringup_graph(self.style, configuration), (),
                                  configuration.id)
@@ -320,9 +327,40 @@ class MissionControl:
             self.message = f"resumed: re-sending {plan.plan_id} from vertex {last_vertex + 1}"
             self._say(self.message)
             return [SendGoal(plan.plan_id, plan.instructions, last_vertex + 1)]
-        trigger = Trigger(EXECUTOR_RESTARTED, (EXECUTOR_RESTARTED, plan.plan_id),
+        trigger = Trigger(RESUMED, (RESUMED, plan.plan_id),
                           "resumed without the plan's graph: re-planning from the last waypoint", self.now_s)
         return self._replan(trigger)
+
+    def _resume_from_execution(self, execution: ExecutionRecord) -> list[Command]:
+        """No mission record (it went with the process that published it), but the executor ran a
+        plan of an earlier manager: the robot is mid-mission and its components are up. Plan from
+        the last waypoint that plan reached, in the configuration the components show."""
+        location = execution.last_waypoint if execution.last_waypoint in self.model.world.waypoints \
+            else self.spec.start
+        self._apply(self.model.set_location(location, self.now_s))
+        observed = self._observed_configuration()
+        if observed != self.model.configuration:
+            self._apply(self.model.set_configuration(observed, self.now_s))
+        if location == self.spec.target and execution.state == SUCCEEDED:
+            self.phase = REACHED
+            self.message = f"reached {self.spec.target} (resumed)"
+            self._say(f"mission: {self.message}")
+            return []
+        self.phase = EXECUTING
+        trigger = Trigger(RESUMED, (RESUMED, execution.plan_id),
+                          f"resumed after {execution.plan_id} ({execution.state}) at {location}", self.now_s)
+        return self._replan(trigger)
+
+    def _observed_configuration(self) -> str:
+        """The legal configuration whose components are the active ones (at the speed of the
+        mission's configuration where there is a choice), else the model's."""
+        active = frozenset(c for c, state in self.model.component_states.items()
+                           if state == "active" and c in self.style.component_names)
+        matches = [c for c in self.configurations.values() if c.components == active]
+        if not matches:
+            return self.model.configuration
+        wanted = self.configurations[self.spec.configuration].speed_mps
+        return min(matches, key=lambda c: abs(c.speed_mps - wanted)).id
 
     # ---- events ------------------------------------------------------------------------------
 
@@ -418,7 +456,8 @@ class MissionControl:
             event = self._event(trigger, old_configuration, old_configuration, old_path, old_path, plan_status, "",
                                 answer.planning_time_s)
             self._say(f"planner answered {answer.status}: {answer.message}")
-            if old is not None and trigger.kind not in (INSTRUCTION_FAILED, EXECUTOR_RESTARTED):  # still running
+            still_running = trigger.kind not in (INSTRUCTION_FAILED, EXECUTOR_RESTARTED, RESUMED)
+            if old is not None and still_running:
                 self.message = f"no better plan ({answer.status}: {answer.message}); keeping {old.plan_id}"
                 return [event, *self._assess()]
             return [event, *self._fail(f"no plan ({answer.status}): {answer.message}")]

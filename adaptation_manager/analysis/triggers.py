@@ -23,6 +23,7 @@ from adaptation_manager.knowledge.runtime_model import RuntimeModel, edge_text
 COMPONENT_OFFLINE, LOCALIZATION_LOST, DARK_AHEAD = "component_offline", "localization_lost", "dark_ahead"
 OBSTACLE, LOW_BATTERY, INSTRUCTION_FAILED = "obstacle", "low_battery", "instruction_failed"
 DEADLINE_MISS, EXECUTOR_RESTARTED, INITIAL = "deadline_miss", "executor_restarted", "initial"
+RESUMED = "resumed"  # a restarted manager re-plans from where the robot is
 MODES = ("none", "arch-only", "coadapt")
 Fact = tuple[str, ...]
 

@@ -409,8 +409,40 @@ def test_resume_without_the_graph_replans_from_the_last_waypoint(planner: Planne
     second = make_mission(planner, style, world)
     second.run(second.control.begin(50.0, ExecutionRecord("", "idle"), bare))
     assert second.requests[-1].query.start == path[2]
-    assert second.events[-1].trigger == "executor_restarted"
+    assert second.events[-1].trigger == "resumed"
     assert second.control.status().state == "executing"
+
+
+def test_resume_from_the_executors_status_alone_plans_from_its_last_waypoint(
+        planner: Planner, style: ArchitecturalStyle, world: WorldMap) -> None:
+    """The manager's own record died with it: the executor's says where the robot got to, the
+    components' observed states which configuration runs."""
+    mission = make_mission(planner, style, world)
+    for component, state in (("lidar", "active"), ("amcl", "active"), ("kinect", "inactive"), ("camera", "inactive")):
+        mission.control.on_observation(Observation("component", f"/{component}", state))
+    mission.run(mission.control.begin(40.0, ExecutionRecord("old-3", "running", 6, "w11")))
+    query = mission.requests[-1].query
+    assert (query.start, query.configuration) == ("w11", "amcl-lidar-35")
+    assert mission.events[-1].trigger == "resumed"
+    assert mission.goal.plan_id == "t-1"
+    assert mission.goals[0].plan_id == "t-1"  # no bring-up: the components are up
+
+
+def test_resume_after_the_executor_reached_the_target_is_done(planner: Planner, style: ArchitecturalStyle,
+                                                              world: WorldMap) -> None:
+    mission = make_mission(planner, style, world)
+    assert mission.run(mission.control.begin(40.0, ExecutionRecord("old-3", "succeeded", 14, TARGET))) == []
+    assert mission.control.status().state == "reached"
+
+
+def test_feedback_out_of_order_does_not_wedge_the_reconfiguration_block(mission: Mission) -> None:
+    mission.start()
+    goal = mission.goal
+    end = next(i.id for i in goal.instructions if i.action == "SetReconfiguring" and i.args == ("0",))
+    mission.run(mission.control.on_execution_status(ExecutionRecord(goal.plan_id, "running", end)))
+    mission.run(mission.control.on_feedback(Feedback(goal.plan_id, 1, "SetReconfiguring", "START")))  # late
+    commands = mission.observe(Observation("component", "/amcl", "offline", stamp_s=1.0))
+    assert [type(c).__name__ for c in commands] == ["RequestPlan", "Adaptation", "SendGoal"]
 
 
 def test_another_missions_record_is_not_resumed(mission: Mission) -> None:
