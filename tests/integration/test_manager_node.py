@@ -137,3 +137,31 @@ def test_bad_parameters_stop_it_with_one_line(ros: RosTest) -> None:
     assert wait_until(lambda: not manager.alive(), TIMEOUT_S)
     assert manager.popen.returncode == 2
     assert "target: unknown waypoint 'w99'" in manager.output()
+
+
+def test_a_killed_manager_resumes_from_where_the_robot_got_to(ros: RosTest, threaded: Spinner,
+                                                               rclpy_context: Context) -> None:
+    node = threaded.add_node(Node("manager_test", context=rclpy_context))
+    recorder = Recorder(node)
+    executor = ExecutorStandIn(node, first_move)
+    ros.start("adaptation_manager.nodes.planner:main", name="planner", argv=["planner"])
+    first = start_manager(ros, "coadapt")
+    assert wait_until(lambda: len(executor.goals) >= 2, TIMEOUT_S), ros.logs()
+    plan = executor.goals[1]
+    assert wait_until(lambda: bool(plan.completed) and plan.instructions[plan.completed[-1] - 1].action == "MoveAbsH",
+                      TIMEOUT_S)
+    reached = plan.instructions[plan.completed[-1] - 1].args[4]
+    ros.kill(first)
+
+    second = start_manager(ros, "coadapt")
+    assert wait_until(lambda: len(executor.goals) >= 3, TIMEOUT_S), second.describe()
+    resumed = executor.goals[2]
+    assert resumed.plan_id.split("-")[0] != plan.plan_id.split("-")[0]  # the new instance's plan
+    assert not any(i.action == "Enable" and list(i.args) == ["navigation"] for i in resumed.instructions)
+    moves = [i.args[4] for i in resumed.instructions if i.action == "MoveAbsH"]
+    assert moves[-1] == TARGET and moves[0] != reached
+    assert wait_until(lambda: any(a.trigger == "resumed" for a in recorder.adaptations), TIMEOUT_S)
+    event = next(a for a in recorder.adaptations if a.trigger == "resumed")
+    assert list(event.new_path)[:1] == [reached]
+    executor.released.set()
+    assert wait_until(lambda: recorder.statuses[-1].state == "reached", TIMEOUT_S), second.describe()
