@@ -461,7 +461,10 @@ class MissionControl:
                 self.message = f"no better plan ({answer.status}: {answer.message}); keeping {old.plan_id}"
                 return [event, *self._assess()]
             return [event, *self._fail(f"no plan ({answer.status}): {answer.message}")]
-        plan = ActivePlan(f"{self.instance}-{next(self._plans)}", answer.instructions, answer.path,
+        instructions = answer.instructions
+        if old is not None and len(old_path) > 1 and len(answer.path) > 1 and answer.path[1] != old_path[1]:
+            instructions = self._back_to_start(instructions, answer.path)
+        plan = ActivePlan(f"{self.instance}-{next(self._plans)}", instructions, answer.path,
                           answer.configuration, answer.time_s, answer.consumed_mwh)
         self.active = plan
         self.phase = EXECUTING
@@ -474,6 +477,20 @@ class MissionControl:
         return [event, SendGoal(plan.plan_id, plan.instructions)]
 
     # ---- internals ---------------------------------------------------------------------------
+
+    def _back_to_start(self, instructions: tuple[InstructionRecord, ...],
+                       path: tuple[str, ...]) -> tuple[InstructionRecord, ...]:
+        """The robot may be part-way along the edge the old plan drove, and the new path leaves
+        by another: drive back to the waypoint the plan starts from first, rather than cut
+        across from mid-edge (the planner knows only waypoints and their edges)."""
+        here, there = (self.model.world.waypoints[w].position for w in path[:2])
+        speed = self.configurations[self.model.configuration].speed_mps
+        heading = math.atan2(there.y - here.y, there.x - here.x)
+        back = InstructionRecord(1, "MoveAbsH", (arg_text(here.x), arg_text(here.y), arg_text(speed),
+                                                 arg_text(heading), path[0]), 2)
+        self._say(f"decision: the new path leaves {path[0]} towards {path[1]}: driving back to {path[0]} first")
+        return (back, *(InstructionRecord(i.id + 1, i.action, i.args, i.next + 1 if i.next else 0)
+                        for i in instructions))
 
     def _say(self, line: str) -> None:
         self.log.append(line)

@@ -25,7 +25,7 @@ from adaptation_manager.analysis.mission import (
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle
 from adaptation_manager.knowledge.runtime_model import Observation, RuntimeModel
 from adaptation_manager.planning.planner import Planner
-from adaptation_manager.planning.service import PlanAnswer, answer
+from adaptation_manager.planning.service import PlanAnswer, PlanQuery, answer
 from world_description import WorldMap, load_map
 from world_description.resources import default_map_path
 
@@ -458,3 +458,33 @@ def test_another_missions_record_is_not_resumed(mission: Mission) -> None:
 def test_an_unknown_mode_is_refused(planner: Planner, style: ArchitecturalStyle, world: WorldMap) -> None:
     with pytest.raises(ValueError, match="adaptation: unknown mode 'sometimes'"):
         make_mission(planner, style, world, mode="sometimes")
+
+
+def test_a_new_path_leaving_by_another_edge_first_drives_back_to_its_start(mission: Mission, world: WorldMap) -> None:
+    mission.start()
+    assert mission.control.status().path[:3] == (START, "w8", "w11")
+    mission.drive_to("w8")  # and on towards w11
+    mission.control.on_observation(Observation("component", "/kinect", "offline", stamp_s=3.0))
+    request = mission.control.assess()
+    assert isinstance(request[0], RequestPlan)
+    detour = ("w8", "w1", "w2", "w3", "w4", "w5", "w6", "w26")
+    got = answer(mission.planner, PlanQuery("w8", TARGET, CONFIG, mode="arch-only", offline=("kinect",),
+                                            current_path=detour))
+    commands = mission.control.on_plan(got)
+    goal = next(c for c in commands if isinstance(c, SendGoal))
+    first, *rest = goal.instructions
+    w8, w1 = world.waypoints["w8"].position, world.waypoints["w1"].position
+    assert (first.id, first.action, first.waypoint, first.next) == (1, "MoveAbsH", "w8", 2)
+    assert [float(a) for a in first.args[:4]] == pytest.approx(
+        [w8.x, w8.y, 0.68, math.atan2(w1.y - w8.y, w1.x - w8.x)])
+    assert [(i.id, i.action, i.args, i.next) for i in rest] == [
+        (i.id + 1, i.action, i.args, i.next + 1 if i.next else 0) for i in got.instructions]
+    assert mission.control.status().path == detour
+
+
+def test_a_new_path_on_the_same_edge_goes_straight_on(mission: Mission) -> None:
+    mission.start()
+    mission.drive_to("w8")
+    mission.observe(Observation("component", "/kinect", "offline", stamp_s=3.0))
+    assert mission.events[-1].new_path[:2] == ("w8", "w11")
+    assert "w8" not in [i.waypoint for i in mission.goal.instructions]
