@@ -63,7 +63,7 @@ from world_description import MapError
 
 THREADS = 4
 POLL_S = 0.2  # how often (wall) the node checks its peers and the clock
-SETTLE_S = 1.0  # wall time to wait, once both peers are up, for their latched status to arrive
+SETTLE_S = 5.0  # wall time to wait at most, once both peers are up, for the executor's latched status
 PLAN_CALL_TIMEOUT_S = 300.0  # a planner call not answered in this long is given up (and retried)
 PLANNER_GONE_S = 3.0  # a planner call whose server vanished this long is re-sent when it returns
 
@@ -195,8 +195,8 @@ class ManagerNode(Node):  # type: ignore[misc]  # rclpy is untyped here
                 return
             if self._ready_since is None:
                 self._ready_since = time.monotonic()
-            if time.monotonic() - self._ready_since < SETTLE_S:
-                return
+            if self._execution is None and time.monotonic() - self._ready_since < SETTLE_S:
+                return  # the executor always latches its status: resuming needs it
             self._begun = True
             self.get_logger().info(f"planner and executor up; executor status: {self._execution}; previous "
                                    f"mission status: {self._previous_mission}")

@@ -38,7 +38,7 @@ class ExecutorStandIn:
         self.node = node
         self.hold = hold
         self.goals: list[Goal] = []
-        self.released = threading.Event()
+        self.released = threading.Event()  # also set by close(): no goal holds the spin threads
         self._lock = threading.Lock()
         self.status_pub = node.create_publisher(ExecutionStatus, "execution/status", latched_qos())
         self._status("", ExecutionStatus.IDLE, 0, "")
@@ -95,6 +95,10 @@ class ExecutorStandIn:
         else:
             handle.abort()
         return result
+
+    def close(self) -> None:
+        """Let every held goal run out, so the test's executor threads can be joined."""
+        self.released.set()
 
     def plan_ids(self) -> list[str]:
         with self._lock:

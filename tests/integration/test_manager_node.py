@@ -6,7 +6,7 @@ configuration up, sends the plan, and on the kinect going offline sends a new pl
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import pytest
@@ -28,6 +28,26 @@ def threaded(rclpy_context: Context) -> Iterator[Spinner]:
     """Spinner with several threads: the stand-in's execute callbacks wait at their hold point."""
     with Spinner(rclpy_context, MultiThreadedExecutor(num_threads=4, context=rclpy_context)) as running:
         yield running
+
+
+@pytest.fixture
+def node(threaded: Spinner, rclpy_context: Context) -> Node:
+    return threaded.add_node(Node("manager_test", context=rclpy_context))
+
+
+@pytest.fixture
+def make_executor(node: Node) -> Iterator[Callable[[], ExecutorStandIn]]:
+    """Makes the executor stand-in when the test wants it up; its held goals are released at
+    teardown, before the spinner stops."""
+    made: list[ExecutorStandIn] = []
+
+    def make() -> ExecutorStandIn:
+        made.append(ExecutorStandIn(node, first_move))
+        return made[-1]
+
+    yield make
+    for standin in made:
+        standin.close()
 
 
 def first_move(goal: Goal) -> int | None:
@@ -65,15 +85,15 @@ def kinect_offline(node: Node, ros: RosTest, manager: ChildProcess) -> None:
 
 
 @pytest.mark.parametrize("adaptation", ["coadapt", "none"])
-def test_the_manager_adapts_to_the_kinect_going_offline(ros: RosTest, threaded: Spinner, rclpy_context: Context,
+def test_the_manager_adapts_to_the_kinect_going_offline(ros: RosTest, node: Node,
+                                                         make_executor: Callable[[], ExecutorStandIn],
                                                          adaptation: str) -> None:
-    node = threaded.add_node(Node("manager_test", context=rclpy_context))
     recorder = Recorder(node)
     manager = start_manager(ros, adaptation)
     # it says what it waits for before anything else is up
     assert wait_until(lambda: any("waiting for" in s.message for s in recorder.statuses), TIMEOUT_S), \
         manager.describe()
-    executor = ExecutorStandIn(node, first_move)
+    executor = make_executor()
     ros.start("adaptation_manager.nodes.planner:main", name="planner", argv=["planner"])
 
     assert wait_until(lambda: len(executor.goals) >= 2, TIMEOUT_S), ros.logs()
@@ -119,8 +139,7 @@ def test_the_manager_adapts_to_the_kinect_going_offline(ros: RosTest, threaded: 
     assert recorder.statuses[-1].last_waypoint == TARGET
 
 
-def test_bad_observations_are_logged_and_ignored(ros: RosTest, threaded: Spinner, rclpy_context: Context) -> None:
-    node = threaded.add_node(Node("manager_test", context=rclpy_context))
+def test_bad_observations_are_logged_and_ignored(ros: RosTest, node: Node) -> None:
     manager = start_manager(ros, "coadapt")
     publisher = node.create_publisher(Observation, "observations", state_qos())
     assert wait_until(lambda: publisher.get_subscription_count() > 0, TIMEOUT_S), manager.describe()
@@ -139,11 +158,10 @@ def test_bad_parameters_stop_it_with_one_line(ros: RosTest) -> None:
     assert "target: unknown waypoint 'w99'" in manager.output()
 
 
-def test_a_killed_manager_resumes_from_where_the_robot_got_to(ros: RosTest, threaded: Spinner,
-                                                               rclpy_context: Context) -> None:
-    node = threaded.add_node(Node("manager_test", context=rclpy_context))
+def test_a_killed_manager_resumes_from_where_the_robot_got_to(ros: RosTest, node: Node,
+                                                               make_executor: Callable[[], ExecutorStandIn]) -> None:
     recorder = Recorder(node)
-    executor = ExecutorStandIn(node, first_move)
+    executor = make_executor()
     ros.start("adaptation_manager.nodes.planner:main", name="planner", argv=["planner"])
     first = start_manager(ros, "coadapt")
     assert wait_until(lambda: len(executor.goals) >= 2, TIMEOUT_S), ros.logs()
