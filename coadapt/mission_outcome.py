@@ -112,6 +112,7 @@ class RunRecord:
     end_t: float = 0.0  # the sim time the run was stopped at
     stop_reason: str = ""  # why the runner stopped: the mission ended, the time limit, ...
     restarts: dict[str, int] = field(default_factory=dict)
+    ready_wall_s: float | None = None  # wall seconds from the start until the managed robot was up
 
 
 @dataclass(frozen=True)
@@ -149,6 +150,7 @@ class Outcome:
     perturbations: tuple[PerturbationRecord, ...]
     stop_reason: str
     restarts: dict[str, int]
+    startup_wall_s: float | None = None  # wall seconds until the managed robot was up (every process beating)
 
     def to_json(self) -> dict[str, Any]:
         data = asdict(self)
@@ -214,7 +216,7 @@ def summarize(record: RunRecord) -> Outcome:
         final_position_error_m=error, mission_time_s=end, energy_left_mwh=record.battery_mwh,
         harmful_collisions=sum(1 for c in record.collisions if c.harmful), collisions=len(record.collisions),
         adaptations=tuple(adaptations), perturbations=tuple(record.perturbations),
-        stop_reason=record.stop_reason, restarts=dict(record.restarts))
+        stop_reason=record.stop_reason, restarts=dict(record.restarts), startup_wall_s=record.ready_wall_s)
 
 
 def _path(path: Sequence[str]) -> str:

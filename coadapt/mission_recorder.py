@@ -25,7 +25,15 @@ from pathlib import Path
 import rclpy
 from builtin_interfaces.msg import Time
 from coadapt_msgs.action import ExecuteInstructions
-from coadapt_msgs.msg import AdaptationEvent, Collision, Instruction, MissionStatus, Perturbation, PerturbationEvent
+from coadapt_msgs.msg import (
+    AdaptationEvent,
+    Collision,
+    Heartbeat,
+    Instruction,
+    MissionStatus,
+    Perturbation,
+    PerturbationEvent,
+)
 from geometry_msgs.msg import PoseStamped
 from rclpy.action import ActionClient
 from rclpy.clock import Clock as RclClock
@@ -52,6 +60,7 @@ from coadapt.perturbation_syntax import PerturbationSpec
 from coadapt.run_setup import InstructionPlan
 from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V
 from ros_interfaces import qos
+from ros_interfaces.heartbeat import HEARTBEAT_TOPIC
 
 TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
 HANDLED_BY = "runner"
@@ -115,6 +124,8 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.create_subscription(MissionStatus, "mission/status", self._on_mission, qos.latched_qos())
         self.create_subscription(PerturbationEvent, "perturbation_events", self._on_event, qos.event_qos())
         self.create_subscription(Perturbation, "perturbation", self._on_perturbation, qos.command_qos())
+        self.heard: set[str] = set()  # nodes whose heartbeat reached the runner (names without "/")
+        self.create_subscription(Heartbeat, HEARTBEAT_TOPIC, self._on_heartbeat, qos.heartbeat_qos())
         self.instructions = instructions
         self._goals_sent = 0
         self._attempt = 0  # only the latest attempt's answers count
@@ -124,6 +135,11 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             self.executor_client = ActionClient(self, ExecuteInstructions, "execute_instructions")
             self._server_timer = self.create_timer(SERVER_CHECK_PERIOD_S, self._send_when_ready,
                                                    clock=RclClock(clock_type=ClockType.STEADY_TIME))
+
+    def _on_heartbeat(self, msg: Heartbeat) -> None:
+        if not msg.dying:
+            with self.lock:
+                self.heard.add(msg.node.lstrip("/"))
 
     def note(self, text: str) -> None:
         """One line of what the runner did, stamped with simulated time, in its log file."""

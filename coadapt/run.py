@@ -21,17 +21,19 @@ from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING
 
-from coadapt.graph_spec import RESTARTABLE, SIMULATOR, StackSettings, stack_processes
+from coadapt.graph_spec import PROBES, RESTARTABLE, SIMULATOR, StackSettings, stack_processes
 from coadapt.mission_outcome import Outcome, PerturbationSchedule, RunRecord, describe, mission_ended, summarize
 from coadapt.perturbation_syntax import ScheduledPerturbation
 from coadapt.run_setup import InstructionPlan
-from coadapt.supervisor import ExitReport, Supervisor, read_log, supervised_environment
+from coadapt.supervisor import ExitReport, ProcessSpec, Supervisor, read_log, supervised_environment
 from world_description import WorldMap
 
 if TYPE_CHECKING:
     from coadapt.mission_recorder import RecorderThread
 
 WAIT_PERIOD_S = 0.1
+READY_TIMEOUT_S = 90.0  # wall: the managed robot's processes must all beat within this
+PROBE_BEACON = "liveness_probe"  # the probes' process hosts several nodes: this one stands for it
 CLOCK_TIMEOUT_S = 60.0  # wall: the simulator's /clock must reach the runner within this
 EXIT_REACHED, EXIT_NOT_REACHED = 0, 1
 
@@ -98,15 +100,24 @@ def run_mission(request: RunRequest) -> int:
         return True, f"{node} killed (SIGKILL)"
 
     schedule = PerturbationSchedule(request.perturbations)
+    started = time.monotonic()
     previous_term = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
     recorder: RecorderThread | None = None
     try:
-        supervisor.start_all(processes)
+        managed = [p for p in processes if p.name not in RESTARTABLE]
+        supervisor.start_all(managed)
         supervisor.start_monitor()
         recorder = RecorderThread(request.domain_id, lambda context: MissionRecorder(
             context, record, lock, schedule, kill,
             request.out_dir / "logs" / "mission_runner.log", request.instructions))
-        record.stop_reason = _wait_for_the_end(request, record, lock, recorder, simulator_gone, given_up, supervisor)
+        problem = _wait_for_the_robot(managed, recorder, lock, simulator_gone)
+        if problem:
+            record.stop_reason = problem
+        else:
+            record.ready_wall_s = time.monotonic() - started
+            supervisor.start_all([p for p in processes if p.name in RESTARTABLE])
+            record.stop_reason = _wait_for_the_end(request, record, lock, recorder, simulator_gone, given_up,
+                                                   supervisor)
     finally:
         try:
             if recorder is not None:
@@ -126,6 +137,26 @@ def run_mission(request: RunRequest) -> int:
             print(f"not published (the run ended first): {'; '.join(unpublished)}", flush=True)
         print(f"results: {request.out_dir / 'summary.json'}, {request.out_dir / 'trajectory.png'}", flush=True)
     return EXIT_REACHED if outcome.reached else EXIT_NOT_REACHED
+
+
+def _wait_for_the_robot(managed: list[ProcessSpec], recorder: RecorderThread, lock: threading.Lock,
+                        simulator_gone: list[ExitReport]) -> str:
+    """Wait until every process of the managed robot (simulator, components, navigation, probes)
+    beats on `heartbeat`, so the managing system starts on a graph that has found itself: on two
+    cores, fifteen fresh processes take seconds to start and to discover each other, and a
+    mission begun meanwhile would take a component still starting for one that is offline.
+    "" when ready, else why not."""
+    expected = {spec.name for spec in managed if spec.name != PROBES} | {PROBE_BEACON}
+    deadline = time.monotonic() + READY_TIMEOUT_S
+    while time.monotonic() < deadline:
+        with lock:
+            missing = expected - recorder.node.heard
+        if not missing:
+            return ""
+        if simulator_gone:
+            return f"the simulator exited (status {simulator_gone[0].returncode}) while the robot started"
+        time.sleep(WAIT_PERIOD_S)
+    return f"the robot did not come up within {READY_TIMEOUT_S:g} s: no heartbeat from {', '.join(sorted(missing))}"
 
 
 def _wait_for_the_end(request: RunRequest, record: RunRecord, lock: threading.Lock, recorder: RecorderThread,

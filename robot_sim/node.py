@@ -67,7 +67,11 @@ from world_description import MapError, load_map
 from world_description.power import load_power_figures
 from world_description.resources import default_map_path
 
-TIMER_PERIOD_S = 0.005
+TIMER_PERIOD_S = 0.01
+# /clock, odometry, tf and ground truth every this much sim time (10 Hz), not every physics step:
+# every node of the stack takes /clock, and at 5x real time 20 Hz would be 100 messages a wall
+# second to each of them.
+STATE_PERIOD_NS = 100_000_000
 MAX_STEPS_PER_TICK = 40
 BATTERY_PERIOD_NS = 1_000_000_000
 LIGHTS_PERIOD_NS = 1_000_000_000
@@ -149,6 +153,7 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         self._published: dict[str, float] = {}
         self._collisions_sent = 0
         self._next_battery_ns = 0
+        self._next_state_ns = 0
         self._next_lights_ns = 0
         self._wall_start = time.monotonic()
         self._sim_start = self.sim.time_s
@@ -303,14 +308,16 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
     def _publish(self) -> None:
         sim, frames = self.sim, self.frames
         now = sim.time_ns
-        self.clock_pub.publish(Clock(clock=time_msg(now)))
         odom = sim.robot.odometry()
         dt = sim.params.dt_s
         self.covariance.advance(odom.v * dt, odom.omega * dt, odom.pose.theta, dt)
-        self.odom_pub.publish(odometry_message(odom, now, frames, self.covariance.pose_covariance(),
-                                               self.covariance.twist_covariance()))
-        self.tf_pub.publish(odom_transform(odom, now, frames))
-        self.truth_pub.publish(pose_message(sim.robot.pose, now, frames.map))
+        if now >= self._next_state_ns:
+            self._next_state_ns = now + STATE_PERIOD_NS
+            self.clock_pub.publish(Clock(clock=time_msg(now)))
+            self.odom_pub.publish(odometry_message(odom, now, frames, self.covariance.pose_covariance(),
+                                                   self.covariance.twist_covariance()))
+            self.tf_pub.publish(odom_transform(odom, now, frames))
+            self.truth_pub.publish(pose_message(sim.robot.pose, now, frames.map))
         readings, params = sim.readings, sim.params
         for name, reading, pub, rate in (("lidar", readings.lidar, self.lidar_pub, params.lidar.rate_hz),
                                          ("kinect", readings.kinect, self.kinect_pub, params.kinect.rate_hz)):

@@ -2,7 +2,7 @@
 (probes.liveness): a SIGKILLed process is offline within timeout_s + 0.1 s of its last beat.
 
 Parameters: `watched` (string array: node names), `timeout_s` (1.0: silence before offline,
-steady wall time), `startup_grace_s` (5.0: how long a node may take to send its first beat).
+steady wall time), `startup_grace_s` (20.0: how long a node may take to send its first beat; fifteen processes starting on two cores take seconds).
 Subscribes `heartbeat`, `<watched>/transition_event`; publishes `observations`.
 """
 
