@@ -46,7 +46,7 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState
 
-from coadapt.graph_spec import RUNNER_NODE
+from coadapt.graph_spec import COMPONENT_MODULES, NAVIGATION, RUNNER_NODE, SIMULATOR
 from coadapt.mission_outcome import (
     AdaptationRecord,
     CollisionRecord,
@@ -60,10 +60,12 @@ from coadapt.perturbation_syntax import PerturbationSpec
 from coadapt.run_setup import InstructionPlan
 from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V
 from ros_interfaces import qos
-from ros_interfaces.heartbeat import HEARTBEAT_TOPIC
+from ros_interfaces.heartbeat import heartbeat_topic
 
 TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
 HANDLED_BY = "runner"
+# The nodes whose beats tell that the managed robot is up (the probes' process by its liveness probe)
+ROBOT_NODES = (SIMULATOR, *COMPONENT_MODULES, NAVIGATION, "liveness_probe")
 SERVER_CHECK_PERIOD_S = 0.5  # wall
 # A goal unanswered this long (wall) is sent again: Fast DDS may lose the first requests or
 # answers between a new client and a server though the server showed as ready. Resending a graph
@@ -125,7 +127,8 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.create_subscription(PerturbationEvent, "perturbation_events", self._on_event, qos.event_qos())
         self.create_subscription(Perturbation, "perturbation", self._on_perturbation, qos.command_qos())
         self.heard: set[str] = set()  # nodes whose heartbeat reached the runner (names without "/")
-        self.create_subscription(Heartbeat, HEARTBEAT_TOPIC, self._on_heartbeat, qos.heartbeat_qos())
+        for name in ROBOT_NODES:
+            self.create_subscription(Heartbeat, heartbeat_topic(name), self._on_heartbeat, qos.heartbeat_qos())
         self.instructions = instructions
         self._goals_sent = 0
         self._attempt = 0  # only the latest attempt's answers count

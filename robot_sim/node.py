@@ -61,7 +61,7 @@ from robot_sim.ros_covariance import OdometryCovariance
 from robot_sim.ros_parameters import FULL_BATTERY, ParameterKind, ParameterSpec, parameter_problem, parameter_specs
 from robot_sim.simulation import Simulation
 from ros_interfaces import qos as ros_qos
-from ros_interfaces.heartbeat import HEARTBEAT_TOPIC, HeartbeatPublisher
+from ros_interfaces.heartbeat import HeartbeatPublisher, heartbeat_topic
 from ros_interfaces.node_main import ros_environment_defaults
 from world_description import MapError, load_map
 from world_description.power import load_power_figures
@@ -147,7 +147,7 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         for name in self.components.names:
             self.create_subscription(TransitionEvent, f"{name}/transition_event", self._on_transition(name),
                                      TRANSITION_EVENT_QOS)
-        self.create_subscription(Heartbeat, HEARTBEAT_TOPIC, self._on_heartbeat, ros_qos.heartbeat_qos())
+            self.create_subscription(Heartbeat, heartbeat_topic(name), self._on_heartbeat, ros_qos.heartbeat_qos())
         self.heartbeat = HeartbeatPublisher(self)
 
         self._published: dict[str, float] = {}

@@ -1,10 +1,14 @@
-"""Heartbeats: every node of the stack says it is alive on `heartbeat` every 0.1 s of wall time.
+"""Heartbeats: every node of the stack says it is alive on its own `~/heartbeat` (e.g.
+`/amcl/heartbeat`) every 0.2 s of wall time.
 
 A SIGKILLed process sends nothing more, and DDS itself notices a dead participant only after its
 lease (20 s in Fast DDS), so liveness is judged from these beats: a monitor that hears nothing
 from a node for its timeout (1 s) declares it gone. The timer runs on the steady clock in its own
 callback group, so a paused simulation or a long callback elsewhere does not silence it. A clean
 stop sends a few beats with `dying` set, so the monitor can tell a stop from a crash.
+One topic per node, so that a monitor takes the beats of the nodes it watches and no others
+(the executor watches navigation only): on two cores, every message a Python node need not
+take is CPU the others get.
 """
 
 from __future__ import annotations
@@ -21,10 +25,14 @@ from rclpy.node import Node
 
 from ros_interfaces.qos import heartbeat_qos
 
-HEARTBEAT_TOPIC = "heartbeat"
-HEARTBEAT_PERIOD_S = 0.1
+HEARTBEAT_PERIOD_S = 0.2
 DEFAULT_TIMEOUT_S = 1.0  # a monitor declares a node gone after this long without a beat
 DYING_BEATS = 3
+
+
+def heartbeat_topic(node: str) -> str:
+    """The topic `node` (a name relative to the namespace, or absolute) beats on."""
+    return f"{node.rstrip('/')}/heartbeat"
 
 
 def _wall_stamp() -> Time:
@@ -39,7 +47,7 @@ class HeartbeatPublisher:
         self._node = node
         self._state = state
         self.instance_id = uuid.uuid4().hex
-        self._publisher = node.create_publisher(Heartbeat, HEARTBEAT_TOPIC, heartbeat_qos())
+        self._publisher = node.create_publisher(Heartbeat, "~/heartbeat", heartbeat_qos())
         self._timer = node.create_timer(HEARTBEAT_PERIOD_S, self.beat, MutuallyExclusiveCallbackGroup(),
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -73,7 +73,7 @@ from adaptation_manager.execution.graph_errors import InstructionGraphError
 from adaptation_manager.execution.graph_files import GraphGoal
 from adaptation_manager.execution.lifecycle import DONE, OFFLINE, WAIT, next_transition
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle, load_style
-from ros_interfaces.heartbeat import HEARTBEAT_TOPIC, HeartbeatPublisher
+from ros_interfaces.heartbeat import HeartbeatPublisher, heartbeat_topic
 from ros_interfaces.node_main import StartupError, run_node
 from ros_interfaces.qos import event_qos, heartbeat_qos, latched_qos
 
@@ -202,7 +202,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         namespace = self.get_namespace().rstrip("/")
         self._navigation_fqn = self.navigation if self.navigation.startswith("/") else f"{namespace}/{self.navigation}"
         self._navigation_beat: float | None = None
-        self.create_subscription(Heartbeat, HEARTBEAT_TOPIC, self._on_heartbeat, heartbeat_qos(),
+        self.create_subscription(Heartbeat, heartbeat_topic(self.navigation), self._on_heartbeat, heartbeat_qos(),
                                  callback_group=MutuallyExclusiveCallbackGroup())
         self._server = ActionServer(
             self, ExecuteInstructions, "execute_instructions", execute_callback=self._execute,

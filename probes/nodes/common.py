@@ -23,7 +23,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from probes.liveness import ACTIVE, Beat, Instant, LivenessMonitor
 from probes.observation import NANOSECONDS_PER_SECOND, Observation
-from ros_interfaces.heartbeat import HEARTBEAT_TOPIC, HeartbeatPublisher
+from ros_interfaces.heartbeat import HeartbeatPublisher, heartbeat_topic
 from ros_interfaces.node_main import StartupError
 from ros_interfaces.qos import heartbeat_qos, state_qos
 
@@ -141,8 +141,8 @@ class ComponentWatch:
                                            startup_grace_s=startup_grace_s)
         except ValueError as exc:
             raise StartupError(str(exc)) from None
-        node.create_subscription(Heartbeat, HEARTBEAT_TOPIC, self._on_beat, heartbeat_qos())
         for name in self.monitor.watched:
+            node.create_subscription(Heartbeat, heartbeat_topic(name), self._on_beat, heartbeat_qos())
             node.create_subscription(TransitionEvent, f"{name}/transition_event", self._on_event(name),
                                      transition_event_qos())
         node.create_timer(LIVENESS_CHECK_PERIOD_S, self._check, clock=steady_clock())

@@ -2,8 +2,9 @@
 (probes.liveness): a SIGKILLed process is offline within timeout_s + 0.1 s of its last beat.
 
 Parameters: `watched` (string array: node names), `timeout_s` (1.0: silence before offline,
-steady wall time), `startup_grace_s` (20.0: how long a node may take to send its first beat; fifteen processes starting on two cores take seconds).
-Subscribes `heartbeat`, `<watched>/transition_event`; publishes `observations`.
+steady wall time), `startup_grace_s` (20.0: how long a node may take to send its first beat;
+fifteen processes starting on two cores take seconds).
+Subscribes `<watched>/heartbeat`, `<watched>/transition_event`; publishes `observations`.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 robot_sim.components.navigation): parameter `speed` (0 < speed ≤ 1, refused otherwise), action
 server `navigate_to_waypoint` (coadapt_msgs/action/GoToWaypoint) that "drives" for `drive_s`
 seconds of wall time, or `far_drive_s` for a waypoint named far..., and answers `blocked` for a
-waypoint named blocked...; cancel answers `canceled`. It beats on `heartbeat`, and prints each
+waypoint named blocked...; cancel answers `canceled`. It beats on `navigation/heartbeat`, and prints each
 goal, the speed it was driven at, and how it ended."""
 
 from __future__ import annotations

@@ -358,7 +358,7 @@ def test_the_running_graph_is_the_styles(ros: RosTest, rclpy_context: Context, s
     def discovered(component: str) -> bool:
         """Its own endpoints are known, so a missing or extra style topic would show."""
         publishes, _ = endpoints(component)
-        return {"/heartbeat", f"/{component}/transition_event"} <= publishes
+        return {f"/{component}/heartbeat", f"/{component}/transition_event"} <= publishes
 
     for component in components:
         assert wait_until(functools.partial(discovered, component), TIMEOUT_S), \
