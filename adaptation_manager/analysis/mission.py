@@ -415,6 +415,15 @@ class MissionControl:
             return self._executor_restarted(plan)
         return []
 
+    def on_executor_back(self) -> list[Command]:
+        """The executor process died and a new one beats (the liveness probe said so): whatever
+        it was given died with it, even a plan it never reported running (killed during the
+        bring-up), so the unfinished plan goes to the new one."""
+        plan = self.active
+        if plan is None or self.done:
+            return []
+        return self._executor_restarted(plan)
+
     def on_result(self, result: ExecutionResult) -> list[Command]:
         plan = self.active
         if plan is None or result.plan_id != plan.plan_id or self.done:

@@ -65,6 +65,8 @@ THREADS = 4
 POLL_S = 0.2  # how often (wall) the node checks its peers and the clock
 SETTLE_S = 5.0  # wall time to wait at most, once both peers are up, for the executor's latched status
 PLAN_CALL_TIMEOUT_S = 300.0  # a planner call not answered in this long is given up (and retried)
+EXECUTOR_NODE = "executor"
+GOAL_ANSWER_TIMEOUT_S = 3.0  # wall: a goal the executor has not answered in this long is sent again
 PLANNER_GONE_S = 3.0  # a planner call whose server vanished this long is re-sent when it returns
 
 
@@ -130,6 +132,8 @@ class ManagerNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         self._plan_calls = 0
         self._planner_gone_since: float | None = None
         self._pending_goal: SendGoal | None = None
+        self._unanswered: tuple[SendGoal, float] | None = None  # the goal sent last, until answered
+        self._executor_lost = False  # the liveness probe said the executor went offline
 
         group = ReentrantCallbackGroup()
         self.status_pub = self.create_publisher(MissionStatus, "mission/status", latched_qos())
@@ -203,8 +207,20 @@ class ManagerNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             self._run(self.control.begin(self._now(), self._execution, self._previous_mission))
             return
         self._dispatch_plan()
+        self._resend_unanswered()
         self._dispatch_goal()
         self._run(self.control.tick(self._now()))
+
+    def _resend_unanswered(self) -> None:
+        """A goal the executor never answered goes out again: Fast DDS may lose a request to a
+        server just discovered, and an executor killed before it answered never will. Resending
+        is safe: a new goal preempts the old, and component changes are idempotent."""
+        if self._unanswered is None or self._pending_goal is not None:
+            return
+        goal, sent = self._unanswered
+        if time.monotonic() - sent > GOAL_ANSWER_TIMEOUT_S:
+            self.get_logger().warning(f"no answer from the executor to {goal.plan_id}: sending it again")
+            self._pending_goal = goal
 
     # ---- events ------------------------------------------------------------------------------
 
@@ -222,12 +238,28 @@ class ManagerNode(Node):  # type: ignore[misc]  # rclpy is untyped here
                 try:
                     record = observation_record(msg)
                     self.control.on_observation(record)
+                    back = self._executor_came_back(record)
                 except (ObservationError, ValueError, TypeError) as exc:
                     self.get_logger().warning(f"bad observation from {msg.probe!r} ignored: {exc}")
                     return
                 if self._begun:
+                    if back:
+                        self._unanswered = None
+                        self._run(self.control.on_executor_back())
                     self._run(self.control.assess())
             self._guarded("observation", work)
+
+    def _executor_came_back(self, record: Any) -> bool:
+        """Whether this observation says a new executor process beats after the last one died."""
+        if record.kind != "component" or record.subject.lstrip("/") != EXECUTOR_NODE:
+            return False
+        if record.state == "offline":
+            self._executor_lost = True
+            return False
+        if self._executor_lost and record.state == "active":
+            self._executor_lost = False
+            return True
+        return False
 
     def _on_execution_status(self, msg: Any) -> None:
         with self._lock:
@@ -308,6 +340,7 @@ class ManagerNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         if goal is None or not self.executor_client.server_is_ready():
             return
         self._pending_goal = None
+        self._unanswered = (goal, time.monotonic())
         message = ExecuteInstructions.Goal(
             plan_id=goal.plan_id, start_vertex=goal.start_vertex,
             instructions=[Instruction(id=i.id, action=i.action, args=list(i.args), next=i.next)
@@ -321,6 +354,8 @@ class ManagerNode(Node):  # type: ignore[misc]  # rclpy is untyped here
     def _on_goal_response(self, plan_id: str, future: Any) -> None:
         with self._lock:
             def work() -> None:
+                if self._unanswered is not None and self._unanswered[0].plan_id == plan_id:
+                    self._unanswered = None
                 exc = future.exception()
                 handle = None if exc is not None else future.result()
                 accepted = handle is not None and bool(handle.accepted)
