@@ -113,6 +113,7 @@ class RunRecord:
     stop_reason: str = ""  # why the runner stopped: the mission ended, the time limit, ...
     restarts: dict[str, int] = field(default_factory=dict)
     ready_wall_s: float | None = None  # wall seconds from the start until the managed robot was up
+    mission_start_t: float = 0.0  # sim time the mission began (the managing system started)
 
 
 @dataclass(frozen=True)
@@ -213,7 +214,7 @@ def summarize(record: RunRecord) -> Outcome:
             x=where.x if where is not None else None, y=where.y if where is not None else None))
     return Outcome(
         reached=reached, mission_state=state.state if state is not None else "", message=message,
-        final_position_error_m=error, mission_time_s=end, energy_left_mwh=record.battery_mwh,
+        final_position_error_m=error, mission_time_s=end - record.mission_start_t, energy_left_mwh=record.battery_mwh,
         harmful_collisions=sum(1 for c in record.collisions if c.harmful), collisions=len(record.collisions),
         adaptations=tuple(adaptations), perturbations=tuple(record.perturbations),
         stop_reason=record.stop_reason, restarts=dict(record.restarts), startup_wall_s=record.ready_wall_s)

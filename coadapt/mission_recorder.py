@@ -114,6 +114,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.log_path = log_path
         log_path.parent.mkdir(parents=True, exist_ok=True)
         self.now_s = 0.0
+        self.mission_start_s: float | None = None  # sim time the managing system was started
         self.clock_seen = threading.Event()
         self._last_pose_t = -math.inf
         self.perturbation_pub = self.create_publisher(Perturbation, "perturbation", qos.command_qos())
@@ -158,11 +159,19 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.clock_seen.set()
         # Held until the simulator's subscription has matched ours (ours counts as one): a
         # perturbation published before that, at T=0 say, would reach nobody.
-        if self.perturbation_pub.get_subscription_count() < 2:
+        if self.perturbation_pub.get_subscription_count() < 2 or self.mission_start_s is None:
             return
-        for due in self.schedule.due(self.now_s):
+        for due in self.schedule.due(self.now_s - self.mission_start_s):
             self.note(f"publishing scheduled perturbation {due.describe()}")
             self.perturbation_pub.publish(perturbation_message(due.perturbation, self.now_s))
+
+    def begin_mission(self) -> None:
+        """The managed robot is up and the managing system starts: the mission's time 0, which
+        scheduled perturbations count from."""
+        with self.lock:
+            self.mission_start_s = self.now_s
+            self.record.mission_start_t = self.now_s
+        self.note("the robot is up: the mission begins")
 
     # ---- recording ------------------------------------------------------------------------------
 

@@ -42,6 +42,7 @@ def test_scheduled_perturbations_and_kills(ros: RosTest, rclpy_context: Context,
     schedule = PerturbationSchedule([parse_scheduled("1 battery 500"), parse_scheduled("2 kill amcl")])
     recorder = RecorderThread(ros.domain_id, lambda context: MissionRecorder(
         context, record, lock, schedule, kill, tmp_path / "logs" / "mission_runner.log"))
+    recorder.node.begin_mission()  # at sim time 0: the schedule counts from there
     try:
         import rclpy
 
