@@ -6,4 +6,4 @@ cd "$root"
 ruff check .
 mypy
 vulture
-pytest -n 2 "$@"
+pytest -n 2 --dist loadgroup "$@"
