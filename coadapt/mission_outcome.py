@@ -68,6 +68,7 @@ class PerturbationRecord:
     accepted: bool
     message: str
     handled_by: str
+    wall_s: float | None = None  # monotonic wall time the runner heard of it
 
 
 @dataclass(frozen=True)
@@ -86,6 +87,7 @@ class AdaptationRecord:
     new_path: tuple[str, ...]
     plan_status: str
     planning_time_s: float
+    plan_id: str = ""
 
 
 @dataclass(frozen=True)
@@ -114,6 +116,10 @@ class RunRecord:
     restarts: dict[str, int] = field(default_factory=dict)
     ready_wall_s: float | None = None  # wall seconds from the start until the managed robot was up
     mission_start_t: float = 0.0  # sim time the mission began (the managing system started)
+    mission_start_wall_s: float | None = None  # ...and the monotonic wall time then
+    end_wall_s: float | None = None  # monotonic wall time of the last /clock heard
+    plan_started_wall_s: dict[str, float] = field(default_factory=dict)  # plan id -> its first command
+    peak_rss_mb: float | None = None  # the stack's processes together, sampled every second
 
 
 @dataclass(frozen=True)
@@ -133,6 +139,9 @@ class AdaptationOutcome:
     detection_latency_s: float | None
     perturbation: str  # that perturbation, as the command language writes it ("" when none)
     decision_latency_s: float  # t - observed_at: from the observation to the decision
+    # wall seconds from the perturbation behind it to the executor's first command of the new
+    # plan (None without a perturbation, or when the plan never ran)
+    adaptation_latency_wall_s: float | None
     x: float | None  # where the robot was when it adapted (true position), for the picture
     y: float | None
 
@@ -152,6 +161,8 @@ class Outcome:
     stop_reason: str
     restarts: dict[str, int]
     startup_wall_s: float | None = None  # wall seconds until the managed robot was up (every process beating)
+    real_time_factor: float | None = None  # mission sim seconds per wall second, as achieved
+    peak_rss_mb: float | None = None
 
     def to_json(self) -> dict[str, Any]:
         data = asdict(self)
@@ -211,13 +222,30 @@ def summarize(record: RunRecord) -> Outcome:
             detection_latency_s=(a.observed_at - cause.t) if cause is not None else None,
             perturbation=cause.perturbation.describe() if cause is not None else "",
             decision_latency_s=a.t - a.observed_at,
+            adaptation_latency_wall_s=_adaptation_latency(a, cause, record),
             x=where.x if where is not None else None, y=where.y if where is not None else None))
     return Outcome(
         reached=reached, mission_state=state.state if state is not None else "", message=message,
         final_position_error_m=error, mission_time_s=end - record.mission_start_t, energy_left_mwh=record.battery_mwh,
         harmful_collisions=sum(1 for c in record.collisions if c.harmful), collisions=len(record.collisions),
         adaptations=tuple(adaptations), perturbations=tuple(record.perturbations),
-        stop_reason=record.stop_reason, restarts=dict(record.restarts), startup_wall_s=record.ready_wall_s)
+        stop_reason=record.stop_reason, restarts=dict(record.restarts), startup_wall_s=record.ready_wall_s,
+        real_time_factor=_achieved_rtf(record), peak_rss_mb=record.peak_rss_mb)
+
+
+def _adaptation_latency(adaptation: AdaptationRecord, cause: PerturbationRecord | None,
+                        record: RunRecord) -> float | None:
+    started = record.plan_started_wall_s.get(adaptation.plan_id)
+    if cause is None or cause.wall_s is None or started is None:
+        return None
+    return started - cause.wall_s
+
+
+def _achieved_rtf(record: RunRecord) -> float | None:
+    if record.mission_start_wall_s is None or record.end_wall_s is None:
+        return None
+    wall = record.end_wall_s - record.mission_start_wall_s
+    return (record.end_t - record.mission_start_t) / wall if wall > 0 else None
 
 
 def _path(path: Sequence[str]) -> str:
@@ -247,9 +275,15 @@ def describe(outcome: Outcome, target: str) -> str:
                      + f", {a.mode}, plan {a.plan_status}")
         lines.append(f"    configuration {a.old_configuration or '-'} -> {a.new_configuration or '-'}")
         lines.append(f"    path {_path(a.old_path)}  =>  {_path(a.new_path)}")
+        first = (f"; first command of the new plan {a.adaptation_latency_wall_s:.2f} s (wall) after the perturbation"
+                 if a.adaptation_latency_wall_s is not None else "")
         lines.append(f"    detection {detection}; decision {a.decision_latency_s:.2f} s after the observation; "
-                     f"planning {a.planning_latency_s * 1000:.0f} ms")
+                     f"planning {a.planning_latency_s * 1000:.0f} ms{first}")
     for name, count in sorted(outcome.restarts.items()):
         if count:
             lines.append(f"restarted {name} {count} time{'s' if count != 1 else ''}")
+    if outcome.startup_wall_s is not None:
+        rtf = f"{outcome.real_time_factor:.1f}x real time" if outcome.real_time_factor is not None else "unknown"
+        memory = f", {outcome.peak_rss_mb:.0f} MB resident at most" if outcome.peak_rss_mb is not None else ""
+        lines.append(f"stack: up in {outcome.startup_wall_s:.1f} s, ran at {rtf}{memory}")
     return "\n".join(lines)

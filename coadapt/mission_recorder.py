@@ -28,6 +28,7 @@ from coadapt_msgs.action import ExecuteInstructions
 from coadapt_msgs.msg import (
     AdaptationEvent,
     Collision,
+    ExecutionStatus,
     Heartbeat,
     Instruction,
     MissionStatus,
@@ -125,6 +126,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.create_subscription(Collision, "collisions", self._on_collision, qos.event_qos())
         self.create_subscription(AdaptationEvent, "adaptations", self._on_adaptation, qos.event_qos())
         self.create_subscription(MissionStatus, "mission/status", self._on_mission, qos.latched_qos())
+        self.create_subscription(ExecutionStatus, "execution/status", self._on_execution, qos.latched_qos())
         self.create_subscription(PerturbationEvent, "perturbation_events", self._on_event, qos.event_qos())
         self.create_subscription(Perturbation, "perturbation", self._on_perturbation, qos.command_qos())
         self.heard: set[str] = set()  # nodes whose heartbeat reached the runner (names without "/")
@@ -156,6 +158,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.now_s = seconds(msg.clock)
         with self.lock:
             self.record.end_t = max(self.record.end_t, self.now_s)
+            self.record.end_wall_s = time.monotonic()
         self.clock_seen.set()
         # Held until the simulator's subscription has matched ours (ours counts as one): a
         # perturbation published before that, at T=0 say, would reach nobody.
@@ -171,6 +174,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         with self.lock:
             self.mission_start_s = self.now_s
             self.record.mission_start_t = self.now_s
+            self.record.mission_start_wall_s = time.monotonic()
         self.note("the robot is up: the mission begins")
 
     # ---- recording ------------------------------------------------------------------------------
@@ -197,10 +201,16 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             t=seconds(msg.header.stamp), observed_at=seconds(msg.observed_at), trigger=msg.trigger,
             detail=msg.detail, mode=msg.mode, old_configuration=msg.old_configuration,
             new_configuration=msg.new_configuration, old_path=tuple(msg.old_path), new_path=tuple(msg.new_path),
-            plan_status=msg.plan_status, planning_time_s=msg.planning_time_s)
+            plan_status=msg.plan_status, planning_time_s=msg.planning_time_s, plan_id=msg.plan_id)
         self.note(f"adaptation at t={record.t:.2f} s: {record.trigger} -> {record.new_configuration}")
         with self.lock:
             self.record.adaptations.append(record)
+
+    def _on_execution(self, msg: ExecutionStatus) -> None:
+        """When each plan's first command began (the executor reports `running` as it starts)."""
+        if msg.state == ExecutionStatus.RUNNING and msg.plan_id:
+            with self.lock:
+                self.record.plan_started_wall_s.setdefault(msg.plan_id, time.monotonic())
 
     def _on_mission(self, msg: MissionStatus) -> None:
         with self.lock:
@@ -208,7 +218,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
 
     def _on_event(self, msg: PerturbationEvent) -> None:
         record = PerturbationRecord(seconds(msg.header.stamp), spec_of(msg.perturbation), msg.accepted, msg.message,
-                                    msg.handled_by)
+                                    msg.handled_by, wall_s=time.monotonic())
         self.note(f"{msg.handled_by} {'applied' if msg.accepted else 'rejected'} {record.perturbation.describe()}: "
                   f"{msg.message}")
         with self.lock:

@@ -16,6 +16,7 @@ import json
 import signal
 import threading
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import FrameType
@@ -32,6 +33,7 @@ if TYPE_CHECKING:
     from coadapt.mission_recorder import RecorderThread
 
 WAIT_PERIOD_S = 0.1
+RSS_PERIOD_S = 1.0  # wall: how often the stack's memory is sampled
 READY_TIMEOUT_S = 90.0  # wall: the managed robot's processes must all beat within this
 PROBE_BEACON = "liveness_probe"  # the probes' process hosts several nodes: this one stands for it
 CLOCK_TIMEOUT_S = 60.0  # wall: the simulator's /clock must reach the runner within this
@@ -140,6 +142,20 @@ def run_mission(request: RunRequest) -> int:
     return EXIT_REACHED if outcome.reached else EXIT_NOT_REACHED
 
 
+def stack_rss_mb(pids: Iterable[int]) -> float:
+    """The resident memory of these processes together (MB), from /proc (0 for one gone)."""
+    total_kb = 0
+    for pid in pids:
+        try:
+            status = Path(f"/proc/{pid}/status").read_text()
+        except OSError:
+            continue
+        for line in status.splitlines():
+            if line.startswith("VmRSS:"):
+                total_kb += int(line.split()[1])
+    return total_kb / 1024
+
+
 def _wait_for_the_robot(managed: list[ProcessSpec], recorder: RecorderThread, lock: threading.Lock,
                         simulator_gone: list[ExitReport]) -> str:
     """Wait until every process of the managed robot (simulator, components, navigation, probes)
@@ -164,7 +180,13 @@ def _wait_for_the_end(request: RunRequest, record: RunRecord, lock: threading.Lo
                       simulator_gone: list[ExitReport], given_up: list[ExitReport], supervisor: Supervisor) -> str:
     """Wait until the run is over; why it is."""
     began = time.monotonic()
+    next_sample = began
     while True:
+        if time.monotonic() >= next_sample:
+            next_sample += RSS_PERIOD_S
+            rss = stack_rss_mb(supervisor.pids().values())
+            with lock:
+                record.peak_rss_mb = max(record.peak_rss_mb or 0.0, rss)
         if simulator_gone:
             report = simulator_gone[0]
             last = read_log(supervisor.log_path(SIMULATOR), 600).strip().splitlines()
@@ -181,7 +203,7 @@ def _wait_for_the_end(request: RunRequest, record: RunRecord, lock: threading.Lo
             if mission_ended(record.mission):
                 assert record.mission is not None
                 return f"mission {record.mission.state}"
-            if record.end_t >= request.time_limit_s:
+            if record.end_t - record.mission_start_t >= request.time_limit_s:
                 return f"time limit of {request.time_limit_s:g} simulated seconds"
         if given_up:
             report = given_up[0]
