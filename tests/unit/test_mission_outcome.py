@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -111,3 +112,20 @@ def test_a_run_without_any_record_is_not_reached() -> None:
     outcome = summarize(RunRecord(target="w3", target_xy=(0.0, 0.0), end_t=5.0, stop_reason="interrupted"))
     assert not outcome.reached and outcome.final_position_error_m is None and outcome.energy_left_mwh is None
     assert "NOT REACHED w3: final position error unknown" in describe(outcome, "w3")
+
+
+def test_wall_figures_adaptation_latency_real_time_factor_and_mission_time_from_its_start() -> None:
+    """Adaptation latency is wall time from hearing of the perturbation to the new plan's first
+    command; the real-time factor and the mission time count from the mission's start."""
+    perturbation = PerturbationRecord(20.0, PerturbationSpec("sensor_fail", "kinect"), True, "failed", "robot_sim",
+                                      wall_s=1000.0)
+    adaptation = dataclasses.replace(_adaptation(22.0, 21.5), plan_id="m-2")
+    unplanned = dataclasses.replace(_adaptation(30.0, 29.0), plan_id="m-3")
+    record = _record(perturbations=[perturbation], adaptations=[adaptation, unplanned], mission_start_t=10.0,
+                     mission_start_wall_s=990.0, end_wall_s=1000.2, plan_started_wall_s={"m-2": 1000.75})
+    outcome = summarize(record)
+    assert outcome.adaptations[0].adaptation_latency_wall_s == pytest.approx(0.75)
+    assert outcome.adaptations[1].adaptation_latency_wall_s is None, "its plan never ran"
+    assert outcome.mission_time_s == pytest.approx(48.0)  # reached at 58 s, begun at 10 s
+    assert outcome.real_time_factor == pytest.approx((61.0 - 10.0) / 10.2)
+    assert "first command of the new plan 0.75 s" in describe(outcome, "w3")
