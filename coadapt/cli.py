@@ -155,8 +155,16 @@ def build_parser() -> argparse.ArgumentParser:
                       help="write the edge's measured statistics as a map 'statistics' entry (JSON)")
     trav.add_argument("--json", action="store_true")
 
-    demo = sub.add_parser("demo", help="plan a mission, perturb it, re-plan (co-adaptation vs baseline)")
-    demo.add_argument("--scenario", type=Path, help="scenario file (default: config/scenarios/kinect_failure.json)")
+    demo = sub.add_parser("demo", help="the main job: a mission over DDS whose corridor goes dark, with "
+                                       "co-adaptation and with adaptation off, side by side")
+    demo.add_argument("--out", type=Path, metavar="DIR",
+                      help="where both runs' summaries, trajectory PNGs and logs go (default: ./coadapt-demo-<time>)")
+    demo.add_argument("--rtf", type=finite_float, default=5.0, metavar="X", help="real-time factor (default 5)")
+    demo.add_argument("--domain-id", type=integer, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 0)")
+    plan_demo = sub.add_parser("plan-demo", help="the planner alone: plan a mission, perturb it, re-plan "
+                                                 "(co-adaptation vs baseline) and simulate each plan headless")
+    plan_demo.add_argument("--scenario", type=Path,
+                           help="scenario file (default: config/scenarios/kinect_failure.json)")
 
     run = sub.add_parser("run", help="run a mission on the whole node stack (simulator, components, manager)")
     run.add_argument("--scenario", type=Path, help="scenario file (command-line options override it)")
@@ -240,6 +248,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERNAL
 
 
+def _stack_demo(args: argparse.Namespace) -> int:
+    import datetime
+
+    from coadapt.stack_demo import run_stack_demo
+
+    out = args.out or Path(f"coadapt-demo-{datetime.datetime.now():%Y%m%d-%H%M%S}")
+    check_output_dir(out, "--out")
+    return run_stack_demo(out, args.rtf, args.domain_id)
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.command == "configs":
         return _configs(args)
@@ -249,9 +267,11 @@ def _run(args: argparse.Namespace) -> int:
         return _traverse(args)
     if args.command == "ig":
         return _instruction_graph(args)
-    if args.command == "demo":
+    if args.command == "plan-demo":
         from coadapt.demo import run_demo
         return run_demo(args.scenario)
+    if args.command == "demo":
+        return _stack_demo(args)
     if args.command == "run":
         return _run_stack(args)
     if args.command == "perturb":

@@ -124,7 +124,7 @@ CASES: list[tuple[str, Maker, str]] = [
     ("map is a directory", lambda tmp: ["plan", "--map", str(tmp), *PLAN[1:]], "cannot read map file: Is a dir"),
     ("scenario is a directory", lambda tmp: ["plan", "--scenario", str(tmp)], "cannot read scenario: Is a dir"),
     ("scenario is /dev/zero", argv("plan", "--scenario", "/dev/zero"), "scenario is larger than the 4 MiB limit"),
-    ("demo scenario not UTF-8", lambda tmp: ["demo", "--scenario", raw_file(b"\xff")(tmp)], "is not UTF-8 text"),
+    ("demo scenario not UTF-8", lambda tmp: ["plan-demo", "--scenario", raw_file(b"\xff")(tmp)], "is not UTF-8 text"),
     # numbers a float cannot hold, or no number at all
     ("400-digit coordinate", with_map(text_map('"x": 6.0', '"x": ' + "9" * 400), *PLAN[1:]),
      "integer with 400 digits is out of range"),

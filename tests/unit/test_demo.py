@@ -1,4 +1,4 @@
-"""The main job: plan, perturb, re-plan and simulate, on the project's own defaults."""
+"""The planner demo (`coadapt plan-demo`): plan, perturb, re-plan and simulate headless."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ COADAPT = Path(sys.executable).with_name("coadapt")
 
 def test_demo_shows_co_adaptation_beating_the_baseline_in_plan_and_simulation(
         capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["demo"]) == 0
+    assert main(["plan-demo"]) == 0
     out = capsys.readouterr().out
     utilities = re.search(r"utility (\d\.\d+) vs (\d\.\d+)", out)
     assert utilities is not None
@@ -38,18 +38,18 @@ def test_a_scenario_without_start_and_target_is_bad_input(tmp_path: Path,
     del scenario["target"]
     path = tmp_path / "no_target.json"
     path.write_text(json.dumps(scenario), encoding="utf-8")
-    assert main(["demo", "--scenario", str(path)]) == 2
+    assert main(["plan-demo", "--scenario", str(path)]) == 2
     captured = capsys.readouterr()
     assert captured.out == ""
-    assert captured.err == f"coadapt demo: error: {path}: scenario 'kinect-failure' needs 'start' and 'target'\n"
+    assert captured.err == f"coadapt plan-demo: error: {path}: scenario 'kinect-failure' needs 'start' and 'target'\n"
 
 
 def test_ctrl_c_exits_130_with_one_line() -> None:
     """SIGINT to the process group, as a terminal sends it, while the demo plans and simulates
     (it takes seconds): one line, exit 130, at once."""
-    process = subprocess.Popen([str(COADAPT), "demo"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    process = subprocess.Popen([str(COADAPT), "plan-demo"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                start_new_session=True)
     time.sleep(3.0)  # past the imports: planning or simulating
     assert process.poll() is None, "the demo finished before it could be interrupted"
     out, err = interrupt_group(process, 10)
-    assert (process.returncode, err, out) == (130, "coadapt demo: interrupted\n", "")
+    assert (process.returncode, err, out) == (130, "coadapt plan-demo: interrupted\n", "")
