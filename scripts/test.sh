@@ -6,4 +6,11 @@ cd "$root"
 ruff check .
 mypy
 vulture
-pytest -n 2 --dist loadgroup "$@"
+# Everything but the whole-stack missions on two workers; then the missions alone, one at a time
+# (each is 16 processes on two cores). Exit 5 is "no test selected" (arguments naming only one kind).
+status=0
+pytest -n 2 -m "not whole_stack" "$@" || status=$?
+[ "$status" -eq 0 ] || [ "$status" -eq 5 ] || exit "$status"
+status=0
+pytest -m whole_stack "$@" || status=$?
+[ "$status" -eq 0 ] || [ "$status" -eq 5 ] || exit "$status"

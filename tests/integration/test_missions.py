@@ -16,9 +16,9 @@ import pytest
 from tests.integration.ros_env import REPO_ROOT, RosTest
 from world_description.resources import shared_cp3_dir
 
-# The whole stack is 16 processes: these tests run one at a time (one xdist worker), so two
-# stacks never share the two cores.
-pytestmark = pytest.mark.xdist_group("whole_stack")
+# The whole stack is 16 processes: scripts/test.sh runs these tests alone, one at a time, after
+# the rest of the suite, so a stack never shares the two cores with other tests.
+pytestmark = pytest.mark.whole_stack
 RUN_TIMEOUT_S = 420.0  # wall, per mission (start-up included)
 # A short mission on the shipped building: the dock w28, along the west corridor to w24.
 START, TARGET = "w28", "w24"

@@ -34,7 +34,7 @@ def _missing_modules() -> list[str]:
 
 # With part of the stack missing, its managing processes die at once and the runner ends the run
 # itself ("planner kept dying") within seconds, racing the test's Ctrl-C.
-pytestmark = [pytest.mark.xdist_group("whole_stack"), pytest.mark.skipif(bool(_missing_modules()),
+pytestmark = [pytest.mark.whole_stack, pytest.mark.skipif(bool(_missing_modules()),
                                 reason=f"the node stack is incomplete here: {', '.join(_missing_modules())}")]
 
 
