@@ -81,6 +81,7 @@ THREADS = 4
 POLL_S = 0.05  # how often a service's readiness or a component between states is asked again
 WATCH_S = 0.5  # how often a running move checks that navigation still beats
 NAVIGATION_SILENCE_S = 2.0  # twice the liveness probe's timeout: a navigation node gone mid-move
+NAVIGATION_UNHEARD_S = 6.0  # ...and a navigation answering goals but never heard beating
 MAX_TRANSITIONS = 3  # unconfigured → inactive → active needs two
 START, SUCCESS, FAILED = "START", "SUCCESS", "FAILED"
 
@@ -476,6 +477,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         """Wait for navigation to finish the goal, cancelling it if the run stops or
         navigation stops beating."""
         result = await self._navigation_request(handle.get_result_async)
+        move_started = time.monotonic()
         while True:
             waited = await self._wait(run, result, WATCH_S)
             if waited == "done":
@@ -484,7 +486,10 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
                 await self._cancel_navigation(handle, result)
                 raise _Stopped
             beat = self._navigation_beat
-            if beat is not None and time.monotonic() - beat > NAVIGATION_SILENCE_S:
+            # never heard (a fresh executor may not have discovered its beats yet): allow longer
+            silent = time.monotonic() - beat > NAVIGATION_SILENCE_S if beat is not None \
+                else time.monotonic() - move_started > NAVIGATION_UNHEARD_S
+            if silent:
                 await self._navigation_request(handle.cancel_goal_async)  # should it come back
                 raise _StepFailed(f"{self.navigation} stopped beating during the move")
         outcome = result.result().result
