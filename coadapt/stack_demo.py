@@ -1,10 +1,11 @@
-"""The main job: one mission on the shipped building over DDS, twice. A camera robot
-(aruco-camera-35) heads from the dock w28 to w24 along the west corridor; 20 s in, the lights of
-the corridor w1-w2 ahead go out. With co-adaptation the managed robot notices the dark ahead
-through the building's light feed, re-plans (headlamp, another sensor or another path) and
-arrives; with adaptation off it drives into the dark on its markers, loses them and its
-localization, and fails. Both runs are `coadapt run` processes (the whole node stack each), and
-the outcome is printed side by side, with each run's trajectory PNG."""
+"""The main job: one mission on the shipped building over DDS, twice. The robot runs
+amcl-kinect-35 (the kinect's depth turned into a scan, amcl localizing on it) from the dock w28
+along the west corridor to w24; 25 s into the mission its kinect dies (a sensor-fail
+perturbation published on the simulator's topic). With co-adaptation the kinect driver finds
+its device silent and goes offline, the liveness probe reports it, the manager re-plans (a lidar
+configuration, say) and the executor switches components through their lifecycle services; with
+adaptation off amcl loses its scans and the robot its way. Both runs are `coadapt run` processes
+(the whole node stack each); the outcome is printed side by side, with each run's trajectory PNG."""
 
 from __future__ import annotations
 
@@ -16,8 +17,8 @@ from typing import Any
 
 from adaptation_manager.errors import InvalidInputError
 
-START, TARGET, CONFIGURATION = "w28", "w24", "aruco-camera-35"
-PERTURBATION = "20 lights-off w1 w2"
+START, TARGET, CONFIGURATION = "w28", "w24", "amcl-kinect-35"
+PERTURBATION = "25 sensor-fail kinect"
 MODES = ("coadapt", "none")
 RUN_TIMEOUT_S = 900.0
 
@@ -26,8 +27,8 @@ def run_stack_demo(out_dir: Path, rtf: float, domain_id: int | None) -> int:
     """Run both missions and print the comparison; 0 when co-adaptation reached the target."""
     if out_dir.exists() and any(out_dir.iterdir()):
         raise InvalidInputError(f"--out: {out_dir} exists and is not empty")
-    print(f"CoAdapt demo: {CONFIGURATION} robot, {START} -> {TARGET} on the shipped building; "
-          f"perturbation '{PERTURBATION}' (the corridor ahead goes dark)", flush=True)
+    print(f"CoAdapt demo: {CONFIGURATION} robot, {START} -> {TARGET} on the shipped building; perturbation "
+          f"'{PERTURBATION}' (its kinect dies on the way)", flush=True)
     summaries: dict[str, dict[str, Any]] = {}
     for mode in MODES:
         print(f"running the mission with adaptation {mode} (the whole node stack, {rtf:g}x real time) ...",
