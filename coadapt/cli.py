@@ -176,8 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--adaptation", choices=("none", "arch-only", "coadapt"),
                      help="what the manager may change when a perturbation strikes (default coadapt)")
     run.add_argument("--perturb", action="append", default=[], metavar='"T KIND ARGS"',
-                     help="perturbation T simulated seconds into the mission (counted from when the robot is up "
-                          "and the managing system starts), e.g. \"30 sensor-fail kinect\" (repeatable)")
+                     help="perturbation T simulated seconds into the mission (counted from the initial plan, "
+                          "when the robot sets off), e.g. \"30 sensor-fail kinect\" (repeatable)")
     run.add_argument("--instructions", type=Path, metavar="FILE",
                      help="run this instruction graph (CP3 .ig text or JSON vertices) instead of planning")
     run.add_argument("--rtf", type=finite_float, default=5.0, metavar="X",

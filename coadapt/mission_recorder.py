@@ -169,13 +169,15 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             self.perturbation_pub.publish(perturbation_message(due.perturbation, self.now_s))
 
     def begin_mission(self) -> None:
-        """The managed robot is up and the managing system starts: the mission's time 0, which
-        scheduled perturbations count from."""
+        """The mission's time 0, which scheduled perturbations count from: the manager's initial
+        plan (or, with --instructions, the first graph sent), when the robot sets off."""
+        if self.mission_start_s is not None:
+            return
         with self.lock:
             self.mission_start_s = self.now_s
             self.record.mission_start_t = self.now_s
             self.record.mission_start_wall_s = time.monotonic()
-        self.note("the robot is up: the mission begins")
+        self.note("the robot sets off: the mission begins")
 
     # ---- recording ------------------------------------------------------------------------------
 
@@ -203,6 +205,8 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             new_configuration=msg.new_configuration, old_path=tuple(msg.old_path), new_path=tuple(msg.new_path),
             plan_status=msg.plan_status, planning_time_s=msg.planning_time_s, plan_id=msg.plan_id)
         self.note(f"adaptation at t={record.t:.2f} s: {record.trigger} -> {record.new_configuration}")
+        if record.trigger == "initial":
+            self.begin_mission()
         with self.lock:
             self.record.adaptations.append(record)
 
@@ -267,6 +271,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
                                  for i, a, args, n in plan.vertices]
         self._goals_sent += 1
         self.note(f"sending instruction graph {goal.plan_id!r} to the executor")
+        self.begin_mission()
         self._attempt += 1
         self._unanswered_since = time.monotonic()
         future = self.executor_client.send_goal_async(goal)

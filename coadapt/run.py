@@ -117,7 +117,6 @@ def run_mission(request: RunRequest) -> int:
             record.stop_reason = problem
         else:
             record.ready_wall_s = time.monotonic() - started
-            recorder.node.begin_mission()
             supervisor.start_all([p for p in processes if p.name in RESTARTABLE])
             record.stop_reason = _wait_for_the_end(request, record, lock, recorder, simulator_gone, given_up,
                                                    supervisor)
