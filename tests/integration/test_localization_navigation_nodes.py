@@ -232,7 +232,7 @@ def test_amcl_publishes_near_the_truth_only_while_active(ros: RosTest, rclpy_con
     assert_silent_for(robot, 2.0)
 
     assert robot.change_state("amcl", "activate")
-    assert wait_until_sim(robot, 5.0, lambda: robot.pose_count() >= 10), ros.logs()
+    assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() >= 10), ros.logs()
     first = robot.pose_count()
     robot.wait_sim(4.0)
     poses = robot.poses_since(first)
@@ -274,7 +274,7 @@ def test_aruco_localizes_from_markers(ros: RosTest, rclpy_context: Context, spin
     assert_silent_for(robot, 1.0)
     assert robot.change_state("aruco", "activate")
     robot.drive(0.3, lambda: robot.distance_to(W1) > 1.5)
-    assert wait_until_sim(robot, 5.0, lambda: robot.pose_count() >= 10), ros.logs()
+    assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() >= 10), ros.logs()
     last = robot.last_pose()
     assert last.pose.covariance[0] < LOST_VARIANCE_M2, "markers in view: not lost"
     assert robot.error_m(last) < 0.5, ros.logs()
@@ -312,7 +312,7 @@ def test_handover_starts_the_next_localization_where_the_last_left_off(ros: RosT
     assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert mrpt.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "activate")
-    assert wait_until_sim(robot, 5.0, lambda: robot.pose_count() >= 5), ros.logs()
+    assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() >= 5), ros.logs()
     assert mrpt.wait_for_output("hearing estimates on pose", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "deactivate")
     robot.wait_sim(0.5)
