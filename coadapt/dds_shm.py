@@ -78,13 +78,13 @@ def shm_stem(name: str) -> str:
 
 
 class ShmTracker:
-    """Fast DDS shared-memory files of one group of processes: those that appeared since the
-    tracker was made (new name or new inode) and belong to a segment one of the group's processes
-    used. `cleanup` removes them unless some live process still uses that segment, so files of
-    other runs, other test workers or anybody else stay."""
+    """Fast DDS shared-memory files of one group of processes: those of a segment one of the
+    group's processes used, whether it made the file or found it there (a port segment left by a
+    process killed earlier is taken over under the same name and inode). `cleanup` removes them
+    unless some live process still uses that segment, so files other processes use stay, and
+    files of segments the group never touched are not looked at."""
 
     def __init__(self) -> None:
-        self.before = _shm_files()
         self.ours: set[str] = set()
 
     def note(self, pids: Iterable[int]) -> None:
@@ -94,10 +94,7 @@ class ShmTracker:
 
     def cleanup(self) -> list[str]:
         """Remove the group's leftover files; returns their names."""
-        # New: a name that was not there, or a file made anew under an old name (another
-        # process's segment that was removed and then created again by one of ours).
-        candidates = {name for name, inode in _shm_files().items()
-                      if self.before.get(name) != inode and shm_stem(name) in self.ours}
+        candidates = {name for name in _shm_files() if shm_stem(name) in self.ours}
         if not candidates:
             return []
         busy = {shm_stem(name) for name in _shm_in_use_by_anyone()}

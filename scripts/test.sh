@@ -6,11 +6,18 @@ cd "$root"
 ruff check .
 mypy
 vulture
-# Everything but the whole-stack missions on two workers; then the missions alone, one at a time
-# (each is 16 processes on two cores). Exit 5 is "no test selected" (arguments naming only one kind).
-status=0
-pytest -n 2 -m "not whole_stack" "$@" || status=$?
-[ "$status" -eq 0 ] || [ "$status" -eq 5 ] || exit "$status"
-status=0
-pytest -m whole_stack "$@" || status=$?
-[ "$status" -eq 0 ] || [ "$status" -eq 5 ] || exit "$status"
+# The unit tests on two workers; then the DDS integration tests one at a time (each starts real
+# processes that need the two cores: in parallel they time one another out); the whole-stack
+# missions (16 processes each) last. Exit 5 is "no test selected".
+run() {
+    local status=0
+    pytest "$@" || status=$?
+    [ "$status" -eq 0 ] || [ "$status" -eq 5 ] || exit "$status"
+}
+if [ "$#" -gt 0 ]; then  # what the arguments select, as pytest takes them
+    run "$@"
+    exit 0
+fi
+run -n 2 -m "not whole_stack" --ignore=tests/integration
+run -m "not whole_stack" tests/integration
+run -m whole_stack
