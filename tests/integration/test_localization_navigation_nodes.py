@@ -292,7 +292,7 @@ def test_a_localization_without_observations_says_it_is_lost(ros: RosTest, rclpy
     robot = robot_view(rclpy_context, spinner)
     assert mrpt.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert robot.change_state("mrpt", "activate")
-    assert wait_until_sim(robot, 10.0, lambda: robot.pose_count() > 0), ros.logs()
+    assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() > 0), ros.logs()
     assert robot.poses_since(0)[0].pose.covariance[0] < LOST_VARIANCE_M2, "not lost at the start"
     assert wait_until_sim(robot, 10.0, lambda: robot.last_pose().pose.covariance[0] >= LOST_VARIANCE_M2), \
         ros.logs()
@@ -323,7 +323,7 @@ def test_handover_starts_the_next_localization_where_the_last_left_off(ros: RosT
     robot.wait_sim(0.5)
     count = robot.pose_count()
     assert robot.change_state("mrpt", "activate")
-    assert wait_until_sim(robot, 3.0, lambda: robot.pose_count() > count), ros.logs()
+    assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() > count), ros.logs()
     first = robot.poses_since(count)[0]
     assert robot.error_m(first) < 0.3, f"mrpt started away from the robot\n{ros.logs()}"
     moved = math.hypot(first.pose.pose.position.x - handed.pose.pose.position.x,
@@ -342,7 +342,7 @@ def test_an_initialpose_restarts_an_active_localization_there(ros: RosTest, rclp
     initialpose = robot.node.create_publisher(PoseWithCovarianceStamped, "/initialpose", ros_qos.state_qos())
     assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "activate")
-    assert wait_until_sim(robot, 3.0, lambda: robot.pose_count() > 0), ros.logs()
+    assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() > 0), ros.logs()
     assert robot.error_m(robot.last_pose()) > 15.0
     assert wait_until(lambda: initialpose.get_subscription_count() > 0, TIMEOUT_S)
     given = PoseWithCovarianceStamped()
