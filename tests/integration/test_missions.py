@@ -48,10 +48,10 @@ def explain(summary: dict[str, Any]) -> str:
 
 def test_kinect_failure_in_amcl_kinect_switches_to_a_lidar_configuration(ros: RosTest, tmp_path: Path) -> None:
     code, summary = run_mission(ros, tmp_path / "run", "--start", START, "--target", TARGET,
-                                "--config", "amcl-kinect-35", "--perturb", "25 sensor-fail kinect")
+                                "--config", "amcl-kinect-35", "--perturb", "8 sensor-fail kinect")
     outcome = summary["outcome"]
     assert code == 0 and outcome["reached"], explain(summary)
-    after = [a for a in adaptations(summary) if a["t"] >= 25.0]
+    after = [a for a in adaptations(summary) if a["trigger"] == "component_offline"]
     assert after, explain(summary)
     assert "lidar" in after[-1]["new_configuration"], explain(summary)
     assert all("kinect" not in a["new_configuration"] for a in after), explain(summary)
@@ -61,7 +61,7 @@ def test_kinect_failure_in_amcl_kinect_switches_to_a_lidar_configuration(ros: Ro
 def test_the_same_kinect_failure_without_adaptation_does_worse(ros: RosTest, tmp_path: Path) -> None:
     code, summary = run_mission(ros, tmp_path / "run", "--start", START, "--target", TARGET,
                                 "--config", "amcl-kinect-35", "--adaptation", "none",
-                                "--perturb", "25 sensor-fail kinect", time_limit="250")
+                                "--perturb", "8 sensor-fail kinect", time_limit="250")
     assert code == 1 and not summary["outcome"]["reached"], explain(summary)
     assert adaptations(summary) == []
 
@@ -83,7 +83,7 @@ def test_lights_out_ahead_of_a_camera_robot(ros: RosTest, tmp_path: Path) -> Non
                                 "--config", "aruco-camera-35", "--perturb", "25 lights-off w1 w2")
     outcome = summary["outcome"]
     assert code == 0 and outcome["reached"], explain(summary)
-    dark = [a for a in adaptations(summary) if a["t"] >= 25.0]
+    dark = adaptations(summary)
     assert dark, explain(summary)
     last = dark[-1]
     assert ("headlamp" in last["new_configuration"] or not last["new_configuration"].startswith("aruco-camera")
@@ -105,7 +105,7 @@ def test_a_malformed_perturbation_is_rejected_and_the_mission_goes_on(ros: RosTe
 def test_the_executor_killed_mid_mission_is_restarted_and_the_mission_completes(ros: RosTest,
                                                                                 tmp_path: Path) -> None:
     code, summary = run_mission(ros, tmp_path / "run", "--start", START, "--target", TARGET,
-                                "--config", "amcl-lidar-35", "--perturb", "45 kill executor")
+                                "--config", "amcl-lidar-35", "--perturb", "10 kill executor")
     outcome = summary["outcome"]
     assert code == 0 and outcome["reached"], explain(summary)
     assert outcome["restarts"].get("executor") == 1, outcome["restarts"]

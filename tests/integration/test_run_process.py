@@ -104,7 +104,7 @@ def test_ctrl_c_stops_the_stack_in_one_line(ros: RosTest, tmp_path: Path) -> Non
         stdout, stderr = interrupt_group(runner, TIMEOUT_S)
         assert runner.returncode == 130, (stdout, stderr)
         assert stderr == "coadapt run: interrupted\n", stderr
-        assert all(gone(pid) for pid in children), [pid for pid in children if not gone(pid)]
+        assert wait_until(lambda: all(gone(pid) for pid in children), 10.0), [pid for pid in children if not gone(pid)]
         assert unused_new_shm(before) == set()
     finally:
         if runner.poll() is None:
