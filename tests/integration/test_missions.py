@@ -68,7 +68,7 @@ def test_the_same_kinect_failure_without_adaptation_does_worse(ros: RosTest, tmp
 
 def test_killing_amcl_mid_mission_moves_to_another_localization(ros: RosTest, tmp_path: Path) -> None:
     code, summary = run_mission(ros, tmp_path / "run", "--start", START, "--target", TARGET,
-                                "--config", "amcl-lidar-35", "--perturb", "25 kill amcl")
+                                "--config", "amcl-lidar-35", "--perturb", "10 kill amcl")
     outcome = summary["outcome"]
     assert code == 0 and outcome["reached"], explain(summary)
     offline = [a for a in adaptations(summary) if a["trigger"] == "component_offline"]
@@ -77,10 +77,10 @@ def test_killing_amcl_mid_mission_moves_to_another_localization(ros: RosTest, tm
 
 
 def test_lights_out_ahead_of_a_camera_robot(ros: RosTest, tmp_path: Path) -> None:
-    """aruco-camera at w28; at 25 s the corridor w1-w2 ahead goes dark: the robot takes the
+    """aruco-camera at w28; 10 s into the mission the corridor w1-w2 ahead goes dark: the robot takes the
     headlamp, another sensor or another path, and arrives."""
     code, summary = run_mission(ros, tmp_path / "run", "--start", START, "--target", TARGET,
-                                "--config", "aruco-camera-35", "--perturb", "25 lights-off w1 w2")
+                                "--config", "aruco-camera-35", "--perturb", "10 lights-off w1 w2")
     outcome = summary["outcome"]
     assert code == 0 and outcome["reached"], explain(summary)
     dark = adaptations(summary)
@@ -95,7 +95,7 @@ def test_a_malformed_perturbation_is_rejected_and_the_mission_goes_on(ros: RosTe
     """A perturbation the simulator cannot apply (removing a box that is not there) is refused
     with an event naming it; the robot carries on and arrives."""
     code, summary = run_mission(ros, tmp_path / "run", "--start", START, "--target", TARGET,
-                                "--config", "amcl-lidar-35", "--perturb", "20 obstacle-remove no-such-box")
+                                "--config", "amcl-lidar-35", "--perturb", "5 obstacle-remove no-such-box")
     outcome = summary["outcome"]
     assert code == 0 and outcome["reached"], explain(summary)
     rejected = [p for p in outcome["perturbations"] if not p["accepted"]]
