@@ -219,6 +219,9 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
     def _on_mission(self, msg: MissionStatus) -> None:
         with self.lock:
             self.record.mission = MissionState(seconds(msg.header.stamp), msg.state, msg.message)
+        if msg.state not in ("", MissionStatus.STARTING):
+            # latched, so never missed (an `initial` adaptation event can be, before discovery)
+            self.begin_mission()
 
     def _on_event(self, msg: PerturbationEvent) -> None:
         record = PerturbationRecord(seconds(msg.header.stamp), spec_of(msg.perturbation), msg.accepted, msg.message,
