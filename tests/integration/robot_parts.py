@@ -10,6 +10,7 @@ import time
 from collections.abc import Iterable
 from typing import Any
 
+from coadapt.graph_spec import COMPONENT_MODULES  # which process module hosts which component
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner
 
 TIMEOUT_S = 30.0
@@ -17,18 +18,6 @@ ATTEMPT_S = 3.0  # one service call's wait before it is asked again
 GOAL_OF = {"configure": "inactive", "activate": "active", "deactivate": "inactive", "cleanup": "unconfigured",
            "shutdown": "finalized"}
 
-# Which process module hosts which components (docs/node-stack.md); `main` of each.
-COMPONENT_MODULES = {
-    "lidar": "robot_sim.components.drivers",
-    "kinect": "robot_sim.components.drivers",
-    "camera": "robot_sim.components.drivers",
-    "headlamp": "robot_sim.components.drivers",
-    "laserscan_nodelet": "robot_sim.components.relays",
-    "marker_recognizer": "robot_sim.components.relays",
-    "amcl": "robot_sim.components.localization",
-    "mrpt": "robot_sim.components.localization",
-    "aruco": "robot_sim.components.localization",
-}
 
 
 def start_sim(ros: RosTest, *params: str, rtf: str = "5.0", remaps: tuple[str, ...] = (),

@@ -19,6 +19,7 @@ from rclpy.context import Context
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState
 
+from coadapt.graph_spec import COMPONENT_MODULES
 from robot_sim.components.relaying import MESSAGE_TYPES
 from robot_sim.devices import DEVICE_TOPICS
 from robot_sim.lighting import dark_edges
@@ -26,7 +27,7 @@ from robot_sim.mission import lights_on_edges
 from robot_sim.params import CameraParams
 from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V, time_ns
 from ros_interfaces import qos as ros_qos
-from tests.integration.robot_parts import COMPONENT_MODULES, Lifecycle, start_component, start_sim
+from tests.integration.robot_parts import Lifecycle, start_component, start_sim
 from tests.integration.ros_env import RosTest, Spinner, wait_until
 from world_description import load_map
 from world_description.architecture_topics import load_architecture_topics
