@@ -28,17 +28,21 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 
 from adaptation_manager.analysis.triggers import (
+    COMPONENT_OFFLINE,
+    DARK_AHEAD,
     EXECUTOR_RESTARTED,
     INITIAL,
     INSTRUCTION_FAILED,
+    LOCALIZATION_LOST,
     MODES,
+    OBSTACLE,
     RESUMED,
     PlanView,
     Trigger,
     Triggers,
 )
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle, Configuration
-from adaptation_manager.knowledge.runtime_model import ModelOperation, Observation, RuntimeModel
+from adaptation_manager.knowledge.runtime_model import ModelOperation, Observation, RuntimeModel, edge_text
 from adaptation_manager.planning.service import OK, InstructionRecord, PlanAnswer, PlanQuery, arg_text, preference_of
 
 STARTING, EXECUTING, ADAPTING, REACHED, FAILED = "starting", "executing", "adapting", "reached", "failed"
@@ -239,6 +243,7 @@ class MissionControl:
     phase: str = STARTING
     active: ActivePlan | None = None
     planning: Trigger | None = None  # the trigger of the plan request in flight
+    asked: tuple[PlanQuery, int] | None = None  # that request's query, and the localization losses it knew
     pending: Trigger | None = None  # a trigger waiting for the reconfiguration block to end
     failures_without_progress: int = 0
     message: str = "waiting for the planner and the executor"
@@ -473,11 +478,20 @@ class MissionControl:
         instructions = answer.instructions
         if old is not None and len(old_path) > 1 and len(answer.path) > 1 and answer.path[1] != old_path[1]:
             instructions = self._back_to_start(instructions, answer.path)
+        if old is not None:
+            candidate = ActivePlan("", instructions, answer.path, answer.configuration, answer.time_s,
+                                   answer.consumed_mwh)
+            missed = [t for t in self.triggers.new(self.model, self._view(candidate)) if not self._knew(t)]
+            if missed:  # the model changed while the planner worked: its plan is out of date already
+                self._say(f"decision: the plan for {trigger.kind} did not know that {missed[0].detail}: "
+                          "planning again before it runs")
+                self.triggers.handled.update(t.fact for t in missed)
+                return self._replan(missed[0])
         plan = ActivePlan(f"{self.instance}-{next(self._plans)}", instructions, answer.path,
                           answer.configuration, answer.time_s, answer.consumed_mwh)
         self.active = plan
         self.phase = EXECUTING
-        self.triggers.known(self.model, self._view(plan))
+        self.triggers.known(self.model, self._view(plan), self._knew)
         self.message = (f"{'initial plan' if trigger.kind == INITIAL else trigger.kind}: {plan.plan_id} "
                         f"{answer.configuration} via {' '.join(answer.path)}")
         self._say(f"decision: {self.message}")
@@ -486,6 +500,22 @@ class MissionControl:
         return [event, SendGoal(plan.plan_id, plan.instructions)]
 
     # ---- internals ---------------------------------------------------------------------------
+
+    def _knew(self, trigger: Trigger) -> bool:
+        """Whether the query of the plan just answered carried the fact behind `trigger`."""
+        if self.asked is None:
+            return True
+        query, lost_episodes = self.asked
+        edge = trigger.fact[1] if len(trigger.fact) > 1 else ""
+        if trigger.kind == COMPONENT_OFFLINE:
+            return edge in query.offline
+        if trigger.kind == DARK_AHEAD:
+            return edge in {edge_text(frozenset(e)) for e in query.dark_edges}
+        if trigger.kind == OBSTACLE:
+            return edge in {edge_text(frozenset(e)) for e in query.blocked_edges}
+        if trigger.kind == LOCALIZATION_LOST:
+            return int(edge) <= lost_episodes
+        return True
 
     def _back_to_start(self, instructions: tuple[InstructionRecord, ...],
                        path: tuple[str, ...]) -> tuple[InstructionRecord, ...]:
@@ -591,7 +621,7 @@ class MissionControl:
             dark_edges=tuple(_pair(e) for e in sorted(model.dark, key=sorted)),
             blocked_edges=tuple(_pair(e) for e in sorted(model.blocked, key=sorted)),
             current_path=current_path, battery_mwh=battery)
-        self.planning = trigger
+        self.planning, self.asked = trigger, (query, model.lost_episodes)
         self.message = f"planning ({trigger.kind}: {trigger.detail}) from {model.location}"
         self._say(f"decision: {self.message}, mode {mode}")
         return [RequestPlan(query, trigger)]

@@ -15,6 +15,7 @@ the facts a plan was made knowing are not new to it (`Triggers.known`).
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle, Configuration
@@ -108,6 +109,8 @@ class Triggers:
         self.handled.update(t.fact for t in fresh)
         return fresh[0]
 
-    def known(self, model: RuntimeModel, plan: PlanView) -> None:
-        """A plan made knowing the model as it is: its facts are not new to it."""
-        self.handled.update(t.fact for t in self.facts(model, plan))
+    def known(self, model: RuntimeModel, plan: PlanView, knew: Callable[[Trigger], bool] = lambda _: True) -> None:
+        """A plan made knowing the model as it is: its facts are not new to it. `knew` says
+        which facts the plan's query carried: one that arrived while the planner worked (a
+        component seen offline after the query went out) stays new, and is acted on next."""
+        self.handled.update(t.fact for t in self.facts(model, plan) if knew(t))

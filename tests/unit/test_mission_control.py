@@ -488,3 +488,22 @@ def test_a_new_path_on_the_same_edge_goes_straight_on(mission: Mission) -> None:
     mission.observe(Observation("component", "/kinect", "offline", stamp_s=3.0))
     assert mission.events[-1].new_path[:2] == ("w8", "w11")
     assert "w8" not in [i.waypoint for i in mission.goal.instructions]
+
+
+def test_a_fact_that_arrives_while_the_planner_works_replans_before_the_plan_runs(mission: Mission) -> None:
+    """amcl killed: its pose stops (localization lost) before the liveness probe says it is
+    offline; the plan asked for on the loss did not know amcl was gone, so it never runs."""
+    mission.start()
+    path = mission.control.status().path
+    mission.drive_to(path[1])
+    goals = len(mission.goals)
+    mission.control.on_observation(Observation("localization", "amcl", "lost", 9.0, stamp_s=12.0))
+    [request] = mission.control.assess()
+    assert isinstance(request, RequestPlan) and request.query.offline == ()
+    mission.control.on_observation(Observation("component", "/amcl", "offline", stamp_s=12.2))
+    assert mission.control.assess() == []  # one request at a time
+    commands = mission.run(mission.control.on_plan(answer(mission.planner, request.query)))
+    assert [type(c).__name__ for c in commands] == ["RequestPlan", "Adaptation", "SendGoal"]
+    assert mission.requests[-1].query.offline == ("amcl",)
+    assert len(mission.goals) == goals + 1 and "amcl" not in mission.events[-1].new_configuration
+    assert mission.events[-1].trigger == "component_offline"
