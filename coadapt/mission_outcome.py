@@ -187,12 +187,25 @@ def position_at(trajectory: Sequence[PoseSample], t: float) -> PoseSample | None
     return best
 
 
+# The triggers each kind of perturbation can set off: a collision in a doorway after the lights
+# went out is not the lights' doing, and its latency is not theirs.
+ANSWERS = {
+    "lights_off": frozenset({"dark_ahead", "localization_lost"}),
+    "sensor_fail": frozenset({"component_offline", "localization_lost", "instruction_failed"}),
+    "node_kill": frozenset({"component_offline", "localization_lost", "instruction_failed"}),
+    "obstacle_place": frozenset({"obstacle", "instruction_failed"}),
+    "battery_set": frozenset({"low_battery"}),
+}
+
+
 def cause_of(adaptation: AdaptationRecord, perturbations: Sequence[PerturbationRecord]) -> PerturbationRecord | None:
     """The perturbation an adaptation answers: the last accepted one applied at or before the
-    observation that triggered it."""
+    observation that triggered it, of a kind that can set that trigger off."""
     cause: PerturbationRecord | None = None
     for record in perturbations:
-        if record.accepted and record.t <= adaptation.observed_at and (cause is None or record.t >= cause.t):
+        answered = adaptation.trigger in ANSWERS.get(record.perturbation.kind, frozenset())
+        if record.accepted and answered and record.t <= adaptation.observed_at and (
+                cause is None or record.t >= cause.t):
             cause = record
     return cause
 

@@ -10,7 +10,7 @@ manager, and the runner), one perturbation each, and from their summaries:
 The liveness probe's detection latency for a SIGKILLed component is scripts/bench_liveness.py's.
 Every figure names the CPU (`lscpu`). Exit 1 when a target is missed.
 
-    .venv/bin/python scripts/bench_stack.py [--rtf 5] [--domain-id N] [--json]
+    .venv/bin/python scripts/bench_stack.py [--rtf 5] [--repeat N] [--keep DIR] [--domain-id N] [--json]
 """
 
 from __future__ import annotations
@@ -75,12 +75,17 @@ def main() -> int:
     parser.add_argument("--rtf", type=float, default=5.0)
     parser.add_argument("--domain-id", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "57")))
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--repeat", type=int, default=1, help="run every mission this many times (default 1)")
+    parser.add_argument("--keep", type=Path, help="keep every run's summary.json and trajectory.png under this folder")
     args = parser.parse_args()
+    if args.repeat < 1:
+        parser.error(f"--repeat: must be at least 1, got {args.repeat}")
     latencies: list[float] = []
     rows = []
     with tempfile.TemporaryDirectory(prefix="coadapt-bench-stack-") as tmp:
-        for i, (config, perturbation) in enumerate(MISSIONS):
-            outcome = run(config, perturbation, args.rtf, args.domain_id, Path(tmp) / f"run{i}")
+        folder = args.keep if args.keep is not None else Path(tmp)
+        for i, (config, perturbation) in enumerate(MISSIONS * args.repeat):
+            outcome = run(config, perturbation, args.rtf, args.domain_id, folder / f"run{i}")
             caused = [a for a in outcome["adaptations"] if a["perturbation"] and a["adaptation_latency_wall_s"]]
             first = caused[0]["adaptation_latency_wall_s"] if caused else None
             if first is not None:

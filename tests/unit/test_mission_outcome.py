@@ -129,3 +129,11 @@ def test_wall_figures_adaptation_latency_real_time_factor_and_mission_time_from_
     assert outcome.mission_time_s == pytest.approx(48.0)  # reached at 58 s, begun at 10 s
     assert outcome.real_time_factor == pytest.approx((61.0 - 10.0) / 10.2)
     assert "first command of the new plan 0.75 s" in describe(outcome, "w3")
+
+
+def test_an_adaptation_is_caused_only_by_a_perturbation_that_can_set_its_trigger_off() -> None:
+    perturbations = [PerturbationRecord(10.0, PerturbationSpec("lights_off", "w1|w2"), True, "off", "robot_sim")]
+    adaptations = [_adaptation(30.0, 29.0, "obstacle"), _adaptation(31.0, 30.5, "dark_ahead")]
+    bump, dark = summarize(_record(perturbations=perturbations, adaptations=adaptations)).adaptations
+    assert bump.perturbation == "" and bump.detection_latency_s is None
+    assert dark.perturbation == "lights-off w1 w2" and dark.detection_latency_s == pytest.approx(20.5)
