@@ -44,5 +44,5 @@ COADAPT_VENV="$venv" bash "$root/scripts/install_ros.sh"
 # every `coadapt` process compiles them again (~50 ms of a cold plan): compile them once here
 # (quick when nothing changed; a stale file is recompiled in memory, never misread).
 "$venv/bin/python" -m compileall -q -j 0 "$root"/world_description "$root"/adaptation_manager \
-    "$root"/robot_sim "$root"/probes "$root"/coadapt "$root"/config >/dev/null
+    "$root"/robot_sim "$root"/probes "$root"/evaluation "$root"/coadapt "$root"/config >/dev/null
 export PATH="$venv/bin:$PATH"

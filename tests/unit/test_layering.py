@@ -34,6 +34,7 @@ def imports_of(package: str) -> dict[str, set[str]]:
         ("adaptation_manager", {"robot_sim", "coadapt", "probes"}),
         ("probes", {"robot_sim", "adaptation_manager", "coadapt", "stormpy", "clingo"}),
         ("ros_interfaces", {"world_description", "robot_sim", "adaptation_manager", "probes", "coadapt"}),
+        ("evaluation", {"coadapt", "probes", "ros_interfaces", *ROS_MODULES}),
     ],
 )
 def test_lower_floors_do_not_import_upper_ones(package: str, forbidden: set[str]) -> None:
