@@ -2,8 +2,9 @@
 it is `offline`, over real processes and DDS. Starts the probes' process, then N component
 processes one after the other (a real lifecycle node with a heartbeat); each is killed at a
 random moment once the probe has seen it, and the wall time from the kill to the `offline`
-observation arriving here is its detection latency. Target: every one within 2 s (the beat
-timeout is 1 s). Exit 1 when the target is missed.
+observation arriving here is its detection latency. Target: every one within 2 s (the
+heartbeat's DDS liveliness lease is 0.4 s, the beat timeout 1 s). Exit 1 when the target is
+missed.
 
     .venv/bin/python scripts/bench_liveness.py [--count N] [--seed S] [--json]
 """
@@ -20,14 +21,13 @@ import subprocess
 import sys
 import threading
 import time
-from pathlib import Path
 from typing import Any
+
+from coadapt.dds_shm import ShmTracker
 
 TARGET_S = 2.0
 COMPONENT = "bench_component"
 STEP_TIMEOUT_S = 30.0
-SHM_DIR = Path("/dev/shm")
-SHM_PREFIXES = ("fastrtps_", "sem.fastrtps_")
 
 
 def cpu_model() -> str:
@@ -51,50 +51,6 @@ def run_component(name: str) -> int:
             self.start()
 
     return run_node(IdleComponent, argv=[name, "--ros-args"])
-
-
-def shm_files_of(pid: int) -> set[str]:
-    """The Fast DDS shared-memory files `pid` has mapped or open (a SIGKILLed process leaves them)."""
-    found: set[str] = set()
-    with contextlib.suppress(OSError):
-        for line in Path(f"/proc/{pid}/maps").read_text().splitlines():
-            _, sep, path = line.partition(f"{SHM_DIR}/")
-            if sep:
-                found.add(path.split(" ")[0])
-    with contextlib.suppress(OSError):
-        for fd in Path(f"/proc/{pid}/fd").iterdir():
-            with contextlib.suppress(OSError):
-                target = os.readlink(fd)
-                if target.startswith(f"{SHM_DIR}/"):
-                    found.add(target.removeprefix(f"{SHM_DIR}/"))
-    return {name for name in found if name.startswith(SHM_PREFIXES)}
-
-
-def shm_files() -> dict[str, int]:
-    """The Fast DDS files in /dev/shm, by name, with their inode numbers."""
-    files: dict[str, int] = {}
-    with contextlib.suppress(FileNotFoundError):
-        for entry in os.scandir(SHM_DIR):
-            if entry.name.startswith(SHM_PREFIXES):
-                with contextlib.suppress(FileNotFoundError):
-                    files[entry.name] = entry.inode()
-    return files
-
-
-def remove_unused_shm(names: set[str], before: dict[str, int]) -> int:
-    """Remove those of `names` that appeared since `before` (new name or new inode) and that no
-    live process uses; how many were removed."""
-    names = {name for name, inode in shm_files().items() if name in names and before.get(name) != inode}
-    in_use: set[str] = set()
-    for proc in Path("/proc").iterdir():
-        if proc.name.isdigit():
-            in_use |= shm_files_of(int(proc.name))
-    removed = 0
-    for name in sorted(names - in_use):
-        with contextlib.suppress(FileNotFoundError):
-            (SHM_DIR / name).unlink()
-            removed += 1
-    return removed
 
 
 class Observer:
@@ -186,11 +142,10 @@ def bench(count: int, seed: int) -> dict[str, Any]:
     env.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 101))
     os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID")})
     rng = random.Random(seed)
-    shm_before = shm_files()
+    shm = ShmTracker()
     probes = start([sys.executable, "-m", "probes.nodes.host", "--ros-args", "-p", "use_sim_time:=true",
                     "-p", f"watched:=[{COMPONENT}]"], env)
     observer = Observer()
-    leftovers: set[str] = set()
     latencies: list[float] = []
     instances: set[str] = set()
     try:
@@ -201,7 +156,7 @@ def bench(count: int, seed: int) -> dict[str, Any]:
                 _, instance = observer.wait(began, new_instance_of=instances)
                 instances.add(instance)
                 time.sleep(rng.uniform(0.1, 0.4))  # kill at a random phase of the 0.1 s beat
-                leftovers |= shm_files_of(child.pid)
+                shm.note([child.pid])
                 killed = time.monotonic()
                 os.killpg(child.pid, signal.SIGKILL)
                 arrived, _ = observer.wait(killed, state="offline", timeout=10.0)
@@ -209,10 +164,10 @@ def bench(count: int, seed: int) -> dict[str, Any]:
             finally:
                 stop(child)
     finally:
-        leftovers |= shm_files_of(probes.pid) | shm_files_of(os.getpid())
+        shm.note([probes.pid, os.getpid()])
         observer.close()
         stop(probes)
-        removed = remove_unused_shm(leftovers, shm_before)
+        removed = len(shm.cleanup())
     return {"kills": len(latencies), "target_s": TARGET_S, "p50_s": percentile(latencies, 0.5),
             "p95_s": percentile(latencies, 0.95), "max_s": max(latencies), "min_s": min(latencies),
             "cpu": cpu_model(), "cores": os.cpu_count(), "domain_id": int(env["ROS_DOMAIN_ID"]),
