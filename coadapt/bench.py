@@ -31,6 +31,7 @@ import numpy as np
 from adaptation_manager.errors import InvalidInputError
 from adaptation_manager.planning.plan import Plan
 from adaptation_manager.planning.planner import Planner, PlanRequest
+from evaluation.machine import cpu_model
 from world_description import WorldMap, load_map
 from world_description.resources import default_map_path, shared_cp3_dir
 
@@ -138,17 +139,6 @@ class ChildResult:
     utility: float | None
     concern_score: float | None
 
-
-def cpu_model() -> str:
-    """The CPU's model name (every figure the benchmark prints names it)."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as cpuinfo:
-            for line in cpuinfo:
-                if line.lower().startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine() or "unknown CPU"
 
 
 def run_benchmark(missions: int, paths: int, seed: int, monolithic: int, as_json: bool, cold: int = 5) -> int:

@@ -24,20 +24,12 @@ import time
 from typing import Any
 
 from coadapt.dds_shm import ShmTracker
+from evaluation.machine import cpu_model
 
 TARGET_S = 2.0
 COMPONENT = "bench_component"
 STEP_TIMEOUT_S = 30.0
 
-
-def cpu_model() -> str:
-    """`lscpu`'s "Model name" (every reported figure names the CPU)."""
-    with contextlib.suppress(OSError, subprocess.SubprocessError):
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, timeout=5, check=False).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    return "unknown CPU"
 
 
 def run_component(name: str) -> int:

@@ -15,27 +15,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
-import subprocess
 import sys
 import time
 
 from adaptation_manager.planning.budget import PlanningBudgetExceeded
 from adaptation_manager.planning.planner import Planner, PlanRequest
+from evaluation.machine import cpu_model
 from world_description.synthetic import synthetic_map
 
 SIZES = (100, 250, 500, 1000, 2000, 5000)
 
-
-def cpu_model() -> str:
-    try:
-        listing = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-    except (OSError, subprocess.CalledProcessError):
-        return platform.processor() or "unknown CPU"
-    for line in listing.splitlines():
-        if line.startswith("Model name:"):
-            return line.split(":", 1)[1].strip()
-    return "unknown CPU"
 
 
 def run(kind: str, size: int, mode: str, timeout_s: float, paths: int) -> dict[str, object]:

@@ -18,9 +18,9 @@ import subprocess
 import sys
 import time
 from dataclasses import replace
-from pathlib import Path
 from typing import Any
 
+from evaluation.machine import cpu_model
 from robot_sim.localization import AMCL_PARAMS, ScanLocalizer, likelihood_field_for
 from robot_sim.mission import start_pose, traverse
 from robot_sim.observations import Pose
@@ -32,16 +32,6 @@ ALL_SENSORS = frozenset({"lidar", "kinect", "camera", "headlamp"})
 PATH = ["w28", "w8", "w11", "w12", "w13", "w14", "w15", "w16"]
 PURE_TARGET, ROS_TARGET, SCAN_UPDATE_TARGET_MS = 50.0, 10.0, 10.0
 
-
-def cpu_model() -> str:
-    """The CPU's model name (every reported figure names it)."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def pure_rtf(seconds: float) -> float:

@@ -16,7 +16,6 @@ Every figure names the CPU (`lscpu`). Exit 1 when a target is missed.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import statistics
@@ -25,6 +24,8 @@ import sys
 import tempfile
 from pathlib import Path
 from typing import Any
+
+from evaluation.machine import cpu_model
 
 ROOT = Path(__file__).resolve().parent.parent
 LATENCY_TARGET_S = 1.0
@@ -40,14 +41,6 @@ MISSIONS = (
     ("mrpt-lidar-35", "30 kill mrpt"),
 )
 
-
-def cpu_model() -> str:
-    with contextlib.suppress(OSError, subprocess.SubprocessError):
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, timeout=5, check=False).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    return "unknown CPU"
 
 
 def run(config: str, perturbation: str, rtf: float, domain_id: int, out: Path) -> dict[str, Any]:
