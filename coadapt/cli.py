@@ -210,6 +210,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--monolithic", type=int_between(0, MAX_MISSIONS), default=3, metavar="N",
                        help="monolithic missions on the CP3 map (0 to skip)")
     bench.add_argument("--json", action="store_true")
+
+    evaluate = sub.add_parser("evaluate", help="the paper's experiments at scale")
+    experiments = evaluate.add_subparsers(dest="experiment", required=True)
+    from coadapt.evaluate_command import add_arguments
+    add_arguments(experiments.add_parser("planner", help="the planner sweep (Figure 5, Table 3), planner alone"))
     return parser
 
 
@@ -276,6 +281,9 @@ def _run(args: argparse.Namespace) -> int:
         return _run_stack(args)
     if args.command == "perturb":
         return _perturb(args)
+    if args.command == "evaluate":
+        from coadapt.evaluate_command import run_evaluate
+        return run_evaluate(args)
     from coadapt.bench import run_benchmark
     return run_benchmark(args.missions, args.paths, args.seed, args.monolithic, args.json)
 
