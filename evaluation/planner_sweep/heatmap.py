@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Callable
 
 from evaluation.planner_sweep.aggregate import Cell
 
@@ -16,7 +17,8 @@ def figure5_png(cells: list[Cell], title: str) -> bytes:
 
     starts = sorted({c.start_configuration for c in cells})
     finals = sorted({c.final_configuration for c in cells})
-    panels = (("final configuration differs (% of pairs with both plans)", lambda c: c.differs_pct, "Reds"),
+    panels: tuple[tuple[str, Callable[[Cell], float], str], ...] = (
+              ("final configuration differs (% of pairs with both plans)", lambda c: c.differs_pct, "Reds"),
               ("utility, co-adaptation minus arch-only (mean)", lambda c: c.utility_difference_mean, "RdBu"),
               ("arch-only finds no plan (% of pairs)", lambda c: c.arch_only_no_solution_pct, "Purples"))
     figure, axes = plt.subplots(1, 3, figsize=(6 + 1.1 * len(finals) * 3, 2 + 0.35 * len(starts)), squeeze=False)
