@@ -115,7 +115,7 @@ def run_cluster(address: str, world_map: MapText, tasks: Sequence[Task]) -> Iter
     try:
         shared = client.scatter(world_map, broadcast=True)
         futures = {client.submit(task_rows, shared, task, pure=False): task for task in tasks}
-        for future in distributed.as_completed(list(futures)):
+        for future in distributed.as_completed(list(futures), loop=client.loop):
             yield futures[future], future.result()
     finally:
         client.close()
