@@ -25,6 +25,7 @@ from adaptation_manager.planning.planner import Planner
 from coadapt.bench import cpu_model
 from evaluation.planner_sweep import sweep
 from evaluation.planner_sweep.executors import MapText
+from evaluation.planner_sweep.missions import all_missions
 from evaluation.planner_sweep.results import RUNS_FILE, load_rows
 from world_description import load_map
 from world_description.resources import default_map_path, shared_cp3_dir
@@ -50,7 +51,7 @@ def main() -> int:
     spec = sweep.SweepSpec(MapText(path.read_text(encoding="utf-8"), path.name), args.missions, configurations,
                            args.seed, jobs=args.jobs)
     missions = sweep.missions_of(planner, spec)
-    full_missions = len(sweep.all_missions(planner.road_map))
+    full_missions = len(all_missions(planner.road_map))
     runs = sweep.total_runs(len(missions), spec)
     cpu = cpu_model()
     print(f"planner sweep benchmark on {world.name}: {len(missions)} missions x {len(configurations)} start "

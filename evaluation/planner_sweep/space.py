@@ -34,7 +34,7 @@ class Task:
     configurations: tuple[str, ...]
     strike: float
 
-    def keys(self) -> list[str]:
+    def run_keys(self) -> list[str]:
         return [run_key(self.mission, c, p, q, m) for c in self.configurations
                 for p in PREFERENCES for q in PERTURBATIONS for m in SWEEP_MODES]
 

@@ -75,7 +75,7 @@ def execute(spec: SweepSpec, pending: Sequence[Task]) -> Iterator[tuple[Task, Ro
 def run(folder: Path, spec: SweepSpec, sweep_tasks: list[Task], done: set[str],
         advance: Callable[[int], None]) -> int:
     """Run every task with a run not in `done`, appending the missing rows; the rows written."""
-    pending = [t for t in sweep_tasks if not done.issuperset(t.keys())]
+    pending = [t for t in sweep_tasks if not done.issuperset(t.run_keys())]
     written = 0
     with RunWriter(folder / RUNS_FILE) as writer:
         for _, rows in execute(spec, pending):

@@ -24,15 +24,20 @@ def row(condition: str, mode: str, status: str, final: str, utility: float, tota
 
 ROWS = [
     # both ok, same final configuration, co-adaptation 0.1 better
-    row("lights-off", "coadapt", "ok", "amcl-kinect-35", 0.7), row("lights-off", "arch-only", "ok", "amcl-kinect-35", 0.6),
+    row("lights-off", "coadapt", "ok", "amcl-kinect-35", 0.7),
+    row("lights-off", "arch-only", "ok", "amcl-kinect-35", 0.6),
     # both ok, different final configurations, 0.3 better
-    row("obstacle", "coadapt", "ok", "amcl-kinect-35", 0.8), row("obstacle", "arch-only", "ok", "mrpt-kinect-24", 0.5),
+    row("obstacle", "coadapt", "ok", "amcl-kinect-35", 0.8),
+    row("obstacle", "arch-only", "ok", "mrpt-kinect-24", 0.5),
     # arch-only finds nothing
-    row("kill:amcl", "coadapt", "ok", "amcl-kinect-35", 0.9), row("kill:amcl", "arch-only", "no_solution", "", 0.0),
+    row("kill:amcl", "coadapt", "ok", "amcl-kinect-35", 0.9),
+    row("kill:amcl", "arch-only", "no_solution", "", 0.0),
     # co-adaptation finds nothing either: column "none"
-    row("kill:mrpt", "coadapt", "no_solution", "", 0.0), row("kill:mrpt", "arch-only", "no_solution", "", 0.0),
+    row("kill:mrpt", "coadapt", "no_solution", "", 0.0),
+    row("kill:mrpt", "arch-only", "no_solution", "", 0.0),
     # an unpaired run (its partner errored) is left out
-    row("kill:aruco", "coadapt", "ok", "amcl-kinect-35", 0.9), row("kill:aruco", "arch-only", "error", "", 0.0),
+    row("kill:aruco", "coadapt", "ok", "amcl-kinect-35", 0.9),
+    row("kill:aruco", "arch-only", "error", "", 0.0),
 ]
 
 
@@ -62,8 +67,8 @@ def test_table3_mean_and_stdev_per_mode_and_stage() -> None:
     rows += [row("kill:amcl", "arch-only", "error", "", 0.0, total_s=9.0)]  # not planned: left out
     table = {(t.mode, t.stage): t for t in table3(rows)}
     co = table[("coadapt", "total")]
-    assert (co.runs, co.mean_s) == (2, pytest.approx(0.02))
+    assert co.runs == 2 and co.mean_s == pytest.approx(0.02)
     assert co.stdev_s == pytest.approx(math.sqrt(2) * 0.01)
     arch = table[("arch-only", "total")]
-    assert (arch.runs, arch.mean_s) == (1, pytest.approx(0.002)) and math.isnan(arch.stdev_s)
+    assert arch.runs == 1 and arch.mean_s == pytest.approx(0.002) and math.isnan(arch.stdev_s)
     assert len(table) == 2 * len(STAGES)

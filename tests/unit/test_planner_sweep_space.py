@@ -25,7 +25,7 @@ def test_a_run_is_a_mission_configuration_preference_perturbation_and_mode(
         building: dict[str, dict[str, dict[str, float]]]) -> None:
     missions = choose_missions(building, 3, seed=7)
     sweep = tasks(missions, ["amcl-lidar-35", "aruco-camera-24"], seed=7)
-    keys = [key for task in sweep for key in task.keys()]
+    keys = [key for task in sweep for key in task.run_keys()]
     assert len(PERTURBATIONS) == 8
     assert len(keys) == len(set(keys)) == count_runs(3, 2) == 3 * 2 * 3 * 8 * 2
 
