@@ -239,7 +239,11 @@ class SparseMdp:
 
     def _built(self) -> Any:
         if self._model is None:
-            builder = storage.SparseMatrixBuilder(0, 0, 0, False, True, 0)
+            # dimensions forced: inferred from the entries, a model whose every transition leads
+            # to state 0 (a one-edge route into the goal) would have one column and lose states
+            rows = sum(max(1, len(choices)) for choices in self._choices)
+            entries = sum(len(t) for choices in self._choices for t, _ in choices or [([(0, 1.0)], ())])
+            builder = storage.SparseMatrixBuilder(rows, self.states, entries, True, True, self.states)
             rewards: list[list[float]] = [[] for _ in self.reward_names]
             row = 0
             for state, choices in enumerate(self._choices):
