@@ -72,3 +72,11 @@ def test_table3_mean_and_stdev_per_mode_and_stage() -> None:
     arch = table[("arch-only", "total")]
     assert arch.runs == 1 and arch.mean_s == pytest.approx(0.002) and math.isnan(arch.stdev_s)
     assert len(table) == 2 * len(STAGES)
+
+
+def test_the_concern_gap_is_how_much_better_the_whole_map_plan_is() -> None:
+    from evaluation.planner_sweep.gap import concern_gap
+    assert concern_gap("timeliness", 100.0, 90.0) == pytest.approx(0.1)  # 10 % faster
+    assert concern_gap("efficiency", 200.0, 220.0) == pytest.approx(-0.1)  # uses 10 % more
+    assert concern_gap("safety", 0.8, 0.88) == pytest.approx(0.1)  # P(safe) 10 % higher
+    assert concern_gap("timeliness", 50.0, 50.0) == 0.0
