@@ -25,7 +25,6 @@ COLUMNS = ("key", "mission", "start", "target", "start_configuration", "preferen
            "initial_status", "initial_configuration", "initial_path", "strike_at", "perturbed_edge",
            "current_configuration", "status", "final_configuration", "path", "reconfigure_at",
            "time_s", "consumed_mwh", "safety", "utility", *(f"t_{s}" for s in STAGES), "reused", "reason")
-FLOAT_COLUMNS = ("time_s", "consumed_mwh", "safety", "utility", *(f"t_{s}" for s in STAGES))
 Row = dict[str, str]
 
 
