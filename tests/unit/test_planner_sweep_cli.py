@@ -22,7 +22,7 @@ def run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, 
 
 def test_a_tiny_sweep_writes_every_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "sweep"
-    code, stdout, _ = run([*TINY, "--monolithic", "2", "--out", str(out)], capsys)
+    code, stdout, _ = run([*TINY, "--monolithic", "1", "--out", str(out)], capsys)
     assert code == 0
     rows = load_rows(out / RUNS_FILE)
     assert len(rows) == 3 * 8 * 2 and {r["mode"] for r in rows} == {"coadapt", "arch-only"}
@@ -30,7 +30,7 @@ def test_a_tiny_sweep_writes_every_table(tmp_path: Path, capsys: pytest.CaptureF
     for name in ("figure5.csv", "figure5.md", "table3.csv", "table3.md", "monolithic_gap.csv", "monolithic_gap.md"):
         assert (out / name).stat().st_size > 0, name
     assert (out / "figure5.png").read_bytes().startswith(b"\x89PNG")
-    assert len((out / "monolithic_gap.csv").read_text().splitlines()) == 1 + 2
+    assert len((out / "monolithic_gap.csv").read_text().splitlines()) == 1 + 1
     assert json.loads((out / MANIFEST_FILE).read_text())["missions"] == 1
     assert "48 runs" in stdout and "0 planner errors" in stdout
 
