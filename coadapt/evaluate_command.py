@@ -74,7 +74,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     from adaptation_manager.planning.planner import Planner
     from evaluation.planner_sweep import sweep
     from evaluation.planner_sweep.aggregate import overall
-    from evaluation.planner_sweep.executors import MapText
+    from evaluation.planner_sweep.executors import ClusterError, MapText, check_cluster
     from evaluation.planner_sweep.missions import MissionChoiceError
     from evaluation.planner_sweep.progress import Progress
     from evaluation.planner_sweep.results import RUNS_FILE, ResumeError, load_rows
@@ -109,8 +109,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
                            seed, jobs, cluster, monolithic, budget)
     try:
         chosen = sweep.missions_of(planner, spec)
+        if cluster is not None:
+            check_cluster(cluster)
         done_rows = sweep.start(out, spec, args.resume)
-    except (MissionChoiceError, ResumeError) as exc:
+    except (MissionChoiceError, ResumeError, ClusterError) as exc:
         raise InvalidInputError(str(exc)) from None
     tasks = sweep.sweep_tasks(chosen, spec)
     total = sweep.total_runs(len(chosen), spec)

@@ -107,11 +107,31 @@ def run_pool(world_map: MapText, tasks: Sequence[Task], jobs: int) -> Iterator[t
         pool.shutdown(wait=finished, cancel_futures=True)
 
 
+CONNECT_TIMEOUT_S = 10
+
+
+class ClusterError(ValueError):
+    """The Dask scheduler cannot be reached; the message names the address."""
+
+
+def _client(address: str) -> Any:
+    distributed: Any = importlib.import_module("distributed")  # only for a cluster: ~0.5 s, and untyped
+    try:
+        return distributed.Client(address, set_as_default=False, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError) as exc:
+        raise ClusterError(f"--cluster: cannot reach a Dask scheduler at {address}: {exc}") from None
+
+
+def check_cluster(address: str) -> None:
+    """Connect once before any work, so that an unreachable scheduler is bad input, not a
+    sweep that starts and fails."""
+    _client(address).close()
+
+
 def run_cluster(address: str, world_map: MapText, tasks: Sequence[Task]) -> Iterator[tuple[Task, Rows]]:
     """Tasks on the Dask scheduler at `address`; the map goes to every worker once."""
-    distributed: Any = importlib.import_module("distributed")  # only for a cluster: ~0.5 s, and untyped
-
-    client = distributed.Client(address, set_as_default=False)
+    distributed: Any = importlib.import_module("distributed")
+    client = _client(address)
     try:
         shared = client.scatter(world_map, broadcast=True)
         futures = {client.submit(task_rows, shared, task, pure=False): task for task in tasks}

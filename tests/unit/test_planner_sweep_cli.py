@@ -76,3 +76,15 @@ def test_resuming_another_sweep_is_refused(tmp_path: Path, capsys: pytest.Captur
     assert code == 2 and len(err.splitlines()) == 1 and "seed 1" in err and "has 2" in err
     code, _, err = run([*TINY, "--out", str(tmp_path / "none"), "--resume", "--monolithic", "0"], capsys)
     assert code == 0  # nothing to resume: a fresh sweep
+
+
+def test_an_unreachable_scheduler_is_bad_input_before_any_work(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                                capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("distributed")
+    from evaluation.planner_sweep import executors
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1)
+    out = tmp_path / "sweep"
+    code, _, err = run([*TINY, "--out", str(out), "--cluster", "tcp://127.0.0.1:9"], capsys)  # loopback, closed
+    assert code == 2 and len(err.splitlines()) == 1
+    assert "--cluster: cannot reach a Dask scheduler at tcp://127.0.0.1:9" in err
+    assert not out.exists()
