@@ -14,7 +14,7 @@ import json
 import multiprocessing
 import signal
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Generator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from typing import Any
@@ -61,7 +61,7 @@ def task_rows(world_map: MapText, task: Task) -> Rows:
         return run_task(warm_planner(world_map), task)
 
 
-def run_serial(world_map: MapText, tasks: Sequence[Task]) -> Iterator[tuple[Task, Rows]]:
+def run_serial(world_map: MapText, tasks: Sequence[Task]) -> Generator[tuple[Task, Rows], None, None]:
     for task in tasks:
         yield task, task_rows(world_map, task)
 
@@ -80,7 +80,7 @@ def _pool_task(task: Task) -> Rows:
     return task_rows(_WORKER_MAP[0], task)
 
 
-def run_pool(world_map: MapText, tasks: Sequence[Task], jobs: int) -> Iterator[tuple[Task, Rows]]:
+def run_pool(world_map: MapText, tasks: Sequence[Task], jobs: int) -> Generator[tuple[Task, Rows], None, None]:
     """Tasks on `jobs` worker processes (spawned: safe whatever threads the caller has), at
     most two per worker in flight so that an interrupted sweep has little to throw away."""
     pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"),
@@ -128,7 +128,7 @@ def check_cluster(address: str) -> None:
     _client(address).close()
 
 
-def run_cluster(address: str, world_map: MapText, tasks: Sequence[Task]) -> Iterator[tuple[Task, Rows]]:
+def run_cluster(address: str, world_map: MapText, tasks: Sequence[Task]) -> Generator[tuple[Task, Rows], None, None]:
     """Tasks on the Dask scheduler at `address`; the map goes to every worker once."""
     distributed: Any = importlib.import_module("distributed")
     client = _client(address)

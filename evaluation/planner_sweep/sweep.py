@@ -4,8 +4,9 @@ monolithic gap from the result file."""
 
 from __future__ import annotations
 
+import contextlib
 import json
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,7 +65,7 @@ def start(folder: Path, spec: SweepSpec, resume: bool) -> list[Row]:
     return []
 
 
-def execute(spec: SweepSpec, pending: Sequence[Task]) -> Iterator[tuple[Task, Rows]]:
+def execute(spec: SweepSpec, pending: Sequence[Task]) -> Generator[tuple[Task, Rows], None, None]:
     if spec.cluster is not None:
         return run_cluster(spec.cluster, spec.world_map, pending)
     if spec.jobs > 1:
@@ -77,8 +78,9 @@ def run(folder: Path, spec: SweepSpec, sweep_tasks: list[Task], done: set[str],
     """Run every task with a run not in `done`, appending the missing rows; the rows written."""
     pending = [t for t in sweep_tasks if not done.issuperset(t.run_keys())]
     written = 0
-    with RunWriter(folder / RUNS_FILE) as writer:
-        for _, rows in execute(spec, pending):
+    # closing: on Ctrl-C the executor's own clean-up (stopping its workers) runs at once
+    with RunWriter(folder / RUNS_FILE) as writer, contextlib.closing(execute(spec, pending)) as results:
+        for _, rows in results:
             fresh = [r for r in rows if r["key"] not in done]
             for row in fresh:
                 writer.write(row)
