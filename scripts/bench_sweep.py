@@ -24,7 +24,7 @@ import time
 from pathlib import Path
 
 from adaptation_manager.planning.planner import Planner
-from coadapt.bench import cpu_model
+from evaluation.machine import cpu_model
 from evaluation.planner_sweep import sweep
 from evaluation.planner_sweep.executors import MapText
 from evaluation.planner_sweep.missions import Mission, all_missions

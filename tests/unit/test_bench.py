@@ -11,6 +11,7 @@ import pytest
 from adaptation_manager.errors import InvalidInputError
 from coadapt import bench
 from coadapt.bench import STAGES, random_missions, run_benchmark
+from evaluation.machine import cpu_model
 
 
 def test_benchmark_json_holds_real_numbers(capsys: pytest.CaptureFixture[str]) -> None:
@@ -19,7 +20,7 @@ def test_benchmark_json_holds_real_numbers(capsys: pytest.CaptureFixture[str]) -
     assert code == 0
     assert result["errors"] == 0
     assert result["machine"]["cpu_count"] >= 1
-    assert result["machine"]["cpu_model"] == bench.cpu_model() and result["machine"]["cpu_model"]
+    assert result["machine"]["cpu_model"] == cpu_model() and result["machine"]["cpu_model"]
     assert result["settings"] == {"missions": 2, "paths": 2, "seed": 3, "monolithic": 0, "cold": 1,
                                   "low_battery_mwh": bench.LOW_BATTERY_MWH}
     assert result["targets"]["warm_median_total_s"] == 0.05 and result["targets"]["cold_median_s"] == 0.25
@@ -72,5 +73,5 @@ def test_benchmark_without_cp3_data_skips_it(capsys: pytest.CaptureFixture[str],
     assert "CP3 reference data not found" in out
     assert "map default-building" in out
     assert "target: warm median total <= 50 ms with k = 10" in out
-    assert bench.cpu_model() in out
+    assert cpu_model() in out
     assert "monolithic whole-map" not in out
