@@ -155,6 +155,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help="write the edge's measured statistics as a map 'statistics' entry (JSON)")
     trav.add_argument("--json", action="store_true")
 
+    from coadapt.calibrate_command import add_arguments as calibrate_arguments
+    calibrate_arguments(sub.add_parser("calibrate", help="learn the map's edge statistics from the simulator "
+                                                         "(every edge and configuration, N trials)"), integer)
+
     demo = sub.add_parser("demo", help="the main job: a mission over DDS whose corridor goes dark, with "
                                        "co-adaptation and with adaptation off, side by side")
     demo.add_argument("--out", type=Path, metavar="DIR",
@@ -267,6 +271,9 @@ def _run(args: argparse.Namespace) -> int:
         return _traverse(args)
     if args.command == "ig":
         return _instruction_graph(args)
+    if args.command == "calibrate":
+        from coadapt.calibrate_command import run_calibrate
+        return run_calibrate(args)
     if args.command == "plan-demo":
         from coadapt.demo import run_demo
         return run_demo(args.scenario)

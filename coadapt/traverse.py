@@ -16,6 +16,7 @@ from adaptation_manager.knowledge.environment import EnvironmentModel, load_deri
 from adaptation_manager.knowledge.power import load_power_model
 from adaptation_manager.planning.configuration_synthesis import synthesize
 from adaptation_manager.planning.paths import k_shortest_paths
+from evaluation.calibration.statistics_entry import TrialOutcome, statistics_entry
 from robot_sim.mission import TraversalResult, lights_on_edges, path_length, traverse
 from world_description import WorldMap
 from world_description.output_files import check_output_file
@@ -149,16 +150,11 @@ def statistics_row(report: dict[str, Any]) -> dict[str, Any]:
     if len(path) != 2:
         raise InvalidInputError(f"--export-statistics: needs a single edge, got the path {' '.join(path)}")
     trials = report["trials"]
-    succeeded = [t["time_s"] for t in trials if t["outcome"] == "success"]
-    if not succeeded:
+    if not any(t["outcome"] == "success" for t in trials):
         raise InvalidInputError("--export-statistics: no trial succeeded, so there is no time to report")
-    return {
-        "from": path[0], "to": path[1], "configuration": report["configuration"],
-        "time_mean_s": round(statistics.fmean(succeeded), 3),
-        "time_stdev_s": round(statistics.pstdev(succeeded), 3),
-        "success_rate": report["summary"]["success_rate"],
-        "hit_rate": report["summary"]["collision_rate"],
-    }
+    return statistics_entry(path[0], path[1], report["configuration"],
+                            [TrialOutcome(t["outcome"] == "success", t["time_s"], t["harmful_collisions"] > 0)
+                             for t in trials])
 
 
 def print_report(report: dict[str, Any], as_json: bool) -> None:

@@ -1,0 +1,245 @@
+"""`coadapt calibrate`: learn the map's edge statistics from our own simulator (every edge in
+every configuration, N seeded trials each, on a process pool, resumable), write them as a map
+the planner plans on, and, for a map that carries measured statistics (CP3's, CMU's), compare
+ours with them in a markdown page and a scatter PNG."""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from adaptation_manager.errors import InvalidInputError
+from adaptation_manager.knowledge.architecture import Configuration, find_configuration, load_style
+from adaptation_manager.planning.configuration_synthesis import synthesize
+from evaluation.calibration.campaign import Cell, CellJob, CellResult, run_campaign
+from evaluation.calibration.comparison import Comparison, Measured, compare
+from evaluation.calibration.map_output import PROJECT_FORMAT, calibrated_map, map_bytes
+from evaluation.calibration.progress_bar import ProgressBar
+from evaluation.calibration.progress_file import ProgressFileError, make_header, open_progress, progress_path
+from evaluation.calibration.report import markdown, scatter_png
+from world_description import MapError, WorldMap, load_map
+from world_description.input_files import MAX_MAP_BYTES, read_json
+from world_description.output_files import check_output_dir, check_output_file, write_atomically
+from world_description.resources import default_map_path, shared_cp3_dir
+
+MAX_TRIALS = 1000
+MAX_SEED = 2**32 - 1
+MAX_JOBS = 256
+COST_TRIALS, COST_JOBS = 10, 2  # the full calibration whose cost the summary estimates
+CHECKOUT = Path(__file__).resolve().parent.parent
+
+
+def add_arguments(parser: argparse.ArgumentParser, integer: Callable[[str], int]) -> None:
+    """The options; `integer` is the CLI's integer type (range checked here, one line each)."""
+    parser.add_argument("--map", type=Path, help="map file (project or CP3 format); default: the shipped building")
+    parser.add_argument("--trials", type=integer, default=10, help="trials per edge and configuration (default 10)")
+    parser.add_argument("--configs", nargs="+", default=[], metavar="ID",
+                        help="configurations to measure, e.g. amcl-kinect-35 (default: every legal one)")
+    parser.add_argument("--edges", nargs="+", default=[], metavar="A-B", help="edges to measure (default: all)")
+    parser.add_argument("--jobs", type=integer, default=os.cpu_count() or 1, metavar="J",
+                        help="worker processes (default: the number of cores)")
+    parser.add_argument("--seed", type=integer, default=0)
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the calibration recorded in the progress file beside --out")
+    parser.add_argument("--report", type=Path, metavar="DIR",
+                        help="where the comparison with the map's own statistics goes (default for the CP3 map "
+                             "with the shared CP3 data present: the checkout's docs/)")
+    parser.add_argument("--no-report", action="store_true", help="write no comparison")
+    parser.add_argument("--out", type=Path, required=True, metavar="FILE", help="the calibrated map (JSON)")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The checked request: what to measure and where everything goes."""
+
+    map_path: Path
+    world: WorldMap
+    raw: object
+    is_cp3: bool
+    configurations: list[Configuration]
+    cells: list[Cell]
+    report_dir: Path | None
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    plan = _check(args)
+    header = make_header(hashlib.sha256(plan.map_path.read_bytes()).hexdigest(), args.trials, args.seed)
+    writer, finished = open_progress(progress_path(args.out), header, args.resume)
+    by_id = {c.id: c for c in plan.configurations}
+    todo = [CellJob(cell, by_id[cell.configuration].components, by_id[cell.configuration].speed_mps,
+                    args.trials, args.seed) for cell in plan.cells if cell not in finished]
+    results = {cell: finished[cell] for cell in plan.cells if cell in finished}
+    bar = ProgressBar(len(plan.cells), len(results), label="coadapt calibrate")
+    started = time.monotonic()
+    measured_now: list[CellResult] = []
+
+    def finished_cell(result: CellResult) -> None:
+        writer.append(result)
+        results[result.cell] = result
+        measured_now.append(result)
+        bar.advance()
+
+    try:
+        bar.tick(force=True)
+        run_campaign(plan.world, todo, args.jobs, finished_cell, bar.tick)
+    finally:
+        bar.close()
+        writer.close()
+    wall_s = time.monotonic() - started
+    ordered = [results[cell] for cell in plan.cells]
+    output = map_bytes(calibrated_map(plan.raw, plan.world, [r.entry() for r in ordered]))
+    comparison, pages = _report(plan, args, ordered) if plan.report_dir is not None else (None, {})
+    write_atomically(args.out, output, "--out")
+    for path, data in pages.items():
+        write_atomically(path, data, "--report")
+    writer.remove()
+    print("\n".join(_summary(plan, args, ordered, measured_now, wall_s, comparison)), flush=True)
+    return 0
+
+
+def _check(args: argparse.Namespace) -> Plan:
+    """Every input and output checked before any simulation."""
+    style = load_style()
+    configurations = synthesize(style)
+    map_path = args.map if args.map is not None else default_map_path()
+    world = load_map(map_path, configurations=[c.id for c in configurations])
+    raw = read_json(map_path, "map file", MAX_MAP_BYTES, MapError, subject="")
+    if not 1 <= args.trials <= MAX_TRIALS:
+        raise InvalidInputError(f"--trials: must be at least 1 and at most {MAX_TRIALS}, got {args.trials}")
+    if not 0 <= args.seed <= MAX_SEED:
+        raise InvalidInputError(f"--seed: must be between 0 and {MAX_SEED}, got {args.seed}")
+    if not 1 <= args.jobs <= MAX_JOBS:
+        raise InvalidInputError(f"--jobs: must be at least 1 and at most {MAX_JOBS}, got {args.jobs}")
+    chosen = ([find_configuration(configurations, c, "--configs") for c in dict.fromkeys(args.configs)]
+              if args.configs else configurations)
+    edges = [_edge(world, text) for text in dict.fromkeys(args.edges)] if args.edges else \
+        [(e.a, e.b) for e in world.edges]
+    cells = [Cell(a, b, c.id) for a, b in dict.fromkeys(edges) for c in chosen]
+    check_output_file(args.out, "--out")
+    check_output_file(progress_path(args.out), "--out")
+    is_cp3 = not (isinstance(raw, dict) and raw.get("format") == PROJECT_FORMAT)
+    report_dir = _report_dir(args, world, is_cp3)
+    if report_dir is not None:
+        check_output_dir(report_dir, "--report")
+    if progress_path(args.out).exists() and not args.resume:
+        raise ProgressFileError(f"--out: {progress_path(args.out)} holds an unfinished calibration: pass --resume "
+                                "to continue it, or remove the file to start again")
+    return Plan(Path(map_path), world, raw, is_cp3, configurations, cells, report_dir)
+
+
+def _edge(world: WorldMap, text: str) -> tuple[str, str]:
+    """An `A-B` option value as the map's edge (waypoint ids may hold '-' themselves)."""
+    for i, char in enumerate(text):
+        if char == "-" and text[:i] in world.waypoints and text[i + 1:] in world.waypoints:
+            try:
+                edge = world.edge(text[:i], text[i + 1:])
+            except KeyError:
+                continue
+            return edge.a, edge.b
+    raise InvalidInputError(f"--edges: no edge {text[:80]!r} on map {world.name} (give A-B, two waypoints "
+                            "an edge joins)")
+
+
+def _report_dir(args: argparse.Namespace, world: WorldMap, is_cp3: bool) -> Path | None:
+    if args.no_report:
+        return None
+    if args.report is not None:
+        if not world.statistics:
+            raise InvalidInputError(f"--report: map {world.name} has no statistics to compare with")
+        return Path(args.report)
+    docs = CHECKOUT / "docs"
+    if is_cp3 and world.statistics and shared_cp3_dir().is_dir() and (CHECKOUT / "pyproject.toml").is_file():
+        return docs
+    return None
+
+
+def _measured(results: list[CellResult]) -> dict[tuple[frozenset[str], str], Measured]:
+    return {(frozenset((r.cell.a, r.cell.b)), r.cell.configuration):
+            Measured(r.success_rate, r.hit_rate, r.fail_or_hit_rate, r.time_mean_s) for r in results}
+
+
+def _report(plan: Plan, args: argparse.Namespace, results: list[CellResult]) -> tuple[Comparison, dict[Path, bytes]]:
+    """The comparison, and the markdown page and PNG to write (rendered before anything is written)."""
+    assert plan.report_dir is not None
+    slow = {c.id for c in plan.configurations if abs(c.speed_mps - 0.35) < 1e-9}
+    comparison = compare(_measured(results), plan.world.statistics, slow)
+    reference = "CMU's Gazebo statistics in the CP3 map" if plan.is_cp3 else "the map's own statistics"
+    title = f"Calibration of the simulator on {plan.world.name} against {reference}"
+    selection = (f" --configs {' '.join(args.configs)}" if args.configs else "") + \
+        (f" --edges {' '.join(args.edges)}" if args.edges else "")
+    preamble = [
+        f"Written by `coadapt calibrate --map {plan.map_path.name} --trials {args.trials} --seed {args.seed}"
+        f"{selection}` ({len(results)} cells, {sum(len(r.trials) for r in results)} traversals of the pymunk "
+        f"simulator, each cell's trials alternating directions). Ours: the share of trials that arrived, "
+        f"that had a harmful collision, and the mean time of those that arrived. Reference: {reference}.",
+    ]
+    name = f"calibration-{plan.world.name}"
+    return comparison, {plan.report_dir / f"{name}.md": markdown(comparison, title, preamble).encode(),
+                        plan.report_dir / f"{name}.png": scatter_png(comparison, title)}
+
+
+def _cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
+
+
+def _summary(plan: Plan, args: argparse.Namespace, results: list[CellResult], measured_now: list[CellResult],
+             wall_s: float, comparison: Comparison | None) -> list[str]:
+    traversals = sum(len(r.trials) for r in results)
+    edges = len({(c.a, c.b) for c in plan.cells})
+    configs = len({c.configuration for c in plan.cells})
+    lines = [f"coadapt calibrate: {len(results)} cells ({edges} edges x {configs} configurations, {args.trials} "
+             f"trials each: {traversals} traversals) of map {plan.world.name} -> {args.out}"
+             + (f" ({len(results) - len(measured_now)} resumed)" if len(measured_now) < len(results) else "")]
+    speeds = {c.id: c.speed_mps for c in plan.configurations}
+    if measured_now:
+        cell_wall = sum(r.wall_s for r in measured_now)
+        simulated = sum(r.simulated_s for r in measured_now)
+        count = sum(len(r.trials) for r in measured_now)
+        nominal = sum(len(r.trials) * plan.world.edge(r.cell.a, r.cell.b).distance_m / speeds[r.cell.configuration]
+                      for r in measured_now)
+        lines.append(f"wall time {wall_s:.1f} s at --jobs {args.jobs}; a traversal takes {cell_wall / count:.2f} s "
+                     f"of one core on average for {simulated / count:.1f} simulated s "
+                     f"({simulated / cell_wall:.1f}x real time) on {_cpu_model()}")
+        per_sim_s, sim_per_nominal = cell_wall / simulated, simulated / nominal
+        for name, path in _cost_maps():
+            try:
+                world = load_map(path)
+            except (MapError, OSError):
+                continue
+            cost = sum(COST_TRIALS * e.distance_m / c.speed_mps for e in world.edges for c in plan.configurations)
+            hours = cost * sim_per_nominal * per_sim_s / COST_JOBS / 3600
+            lines.append(f"cost estimate, a full calibration of {name} ({len(world.edges)} edges x "
+                         f"{len(plan.configurations)} configurations, {COST_TRIALS} trials, --jobs {COST_JOBS}): "
+                         f"{hours:.1f} h at this run's speed")
+    if comparison is not None:
+        assert plan.report_dir is not None
+        lines.append(f"comparison with the map's statistics: {plan.report_dir / f'calibration-{plan.world.name}.md'} "
+                     f"and .png; over all cells mean |Δ success| {_fmt(comparison.overall.mean_abs_success)}, "
+                     f"mean |Δ hit| {_fmt(comparison.overall.mean_abs_hit)}; effect cells "
+                     f"({comparison.overall_effect.cells}): {_fmt(comparison.overall_effect.mean_abs_success)}, "
+                     f"{_fmt(comparison.overall_effect.mean_abs_hit)}")
+        lines += [f"  {t.verdict}: {t.text}" for t in comparison.targets()]
+    return lines
+
+
+def _fmt(value: float | None) -> str:
+    return "-" if value is None else f"{value:.3f}"
+
+
+def _cost_maps() -> list[tuple[str, Path]]:
+    found = [("the default building", default_map_path())]
+    cp3 = shared_cp3_dir() / "cp3_base_cp3.json"
+    if cp3.is_file():
+        found.append(("the CP3 map", cp3))
+    return found
