@@ -94,7 +94,7 @@ class CellResult:
 def measure_cell(world: WorldMap, job: CellJob) -> CellResult:
     """Drive the cell's trials one after another (the same on any worker)."""
     from robot_sim.mission import traverse  # the simulator (pymunk) loads only where it runs, not in `coadapt --help`
-    started = time.perf_counter()
+    started = time.perf_counter()  # after the import: the cost of a traversal, not of loading the simulator
     cell = job.cell
     outcomes = []
     for trial in range(job.trials):
@@ -113,6 +113,7 @@ def _start_worker(world: WorldMap) -> None:
     global _worker_world
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _worker_world = world
+    import robot_sim.mission  # noqa: F401  loaded before the first cell's clock starts
 
 
 def _measure_in_worker(job: CellJob) -> CellResult:

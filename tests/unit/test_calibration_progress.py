@@ -1,0 +1,83 @@
+"""The progress file beside a calibration's output: cells appended as they finish, a torn last
+line discarded on --resume, and the cells it holds not measured again."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from coadapt.cli import main
+from evaluation.calibration.campaign import Cell, CellResult
+from evaluation.calibration.progress_file import ProgressFileError, make_header, open_progress, progress_path
+from evaluation.calibration.statistics_entry import TrialOutcome
+
+HEADER = make_header("0" * 64, 2, 7)
+
+
+def result(a: str, b: str, config: str, time_s: float) -> CellResult:
+    return CellResult(Cell(a, b, config), (TrialOutcome(True, time_s, False), TrialOutcome(False, 99.0, True)), 1.5)
+
+
+def test_resume_discards_a_torn_last_line_and_appends_after_the_good_ones(tmp_path: Path) -> None:
+    path = progress_path(tmp_path / "out.json")
+    writer, finished = open_progress(path, HEADER, resume=False)
+    assert finished == {}
+    writer.append(result("w1", "w2", "amcl-kinect-35", 20.0))
+    writer.close()
+    with path.open("a") as stream:
+        stream.write('{"from": "w2", "to": "w3", "configuration": "amc')  # killed mid-write
+    writer, finished = open_progress(path, HEADER, resume=True)
+    assert finished == {Cell("w1", "w2", "amcl-kinect-35"): result("w1", "w2", "amcl-kinect-35", 20.0)}
+    writer.append(result("w2", "w3", "amcl-lidar-35", 30.0))
+    writer.close()
+    lines = path.read_text().splitlines()
+    assert len(lines) == 3 and all(json.loads(line) for line in lines)
+    _, finished = open_progress(path, HEADER, resume=True)
+    assert set(finished) == {Cell("w1", "w2", "amcl-kinect-35"), Cell("w2", "w3", "amcl-lidar-35")}
+
+
+def test_a_progress_file_of_another_calibration_is_refused(tmp_path: Path) -> None:
+    path = progress_path(tmp_path / "out.json")
+    open_progress(path, HEADER, resume=False)[0].close()
+    with pytest.raises(ProgressFileError, match="pass --resume"):
+        open_progress(path, HEADER, resume=False)
+    with pytest.raises(ProgressFileError, match="different trials"):
+        open_progress(path, make_header("0" * 64, 3, 7), resume=True)
+    with pytest.raises(ProgressFileError, match="different the map file's contents"):
+        open_progress(path, make_header("1" * 64, 2, 7), resume=True)
+    path.write_text(json.dumps(HEADER) + "\nnot json\n" + json.dumps(result("w1", "w2", "x", 1.0).to_json()) + "\n")
+    with pytest.raises(ProgressFileError, match="line 2 is not a finished cell"):
+        open_progress(path, HEADER, resume=True)
+
+
+def test_calibrate_resume_keeps_the_recorded_cells_and_measures_the_rest(
+        capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """The recorded cell's made-up numbers reach the output: it was not driven again."""
+    out = tmp_path / "cal.json"
+    argv = ["calibrate", "--edges", "w28-w8", "--configs", "amcl-lidar-68", "mrpt-lidar-68", "--trials", "2",
+            "--seed", "7", "--jobs", "1", "--out", str(out)]
+    assert main(argv) == 0
+    first = {s["configuration"]: s for s in json.loads(out.read_text())["statistics"]}
+    capsys.readouterr()
+    # an interrupted run of the same calibration: one cell recorded, the next torn mid-write
+    import hashlib
+
+    from world_description.resources import default_map_path
+    header = make_header(hashlib.sha256(default_map_path().read_bytes()).hexdigest(), 2, 7)
+    recorded = CellResult(Cell("w8", "w28", "amcl-lidar-68"),
+                          (TrialOutcome(True, 123.0, True), TrialOutcome(False, 50.0, False)), 9.0)
+    progress_path(out).write_text(json.dumps(header) + "\n" + json.dumps(recorded.to_json()) + "\n"
+                                  + '{"from": "w8", "to": "w2')
+    assert main(argv) == 2
+    assert "pass --resume" in capsys.readouterr().err
+    assert main([*argv, "--resume"]) == 0
+    printed = capsys.readouterr().out
+    assert "(1 resumed)" in printed
+    second = {s["configuration"]: s for s in json.loads(out.read_text())["statistics"]}
+    assert second["amcl-lidar-68"] == {"from": "w8", "to": "w28", "configuration": "amcl-lidar-68",
+                                       "time_mean_s": 123.0, "time_stdev_s": 0.0, "success_rate": 0.5,
+                                       "hit_rate": 0.5}
+    assert second["mrpt-lidar-68"] == first["mrpt-lidar-68"]  # measured again, the same seeds: the same
+    assert not progress_path(out).exists()
