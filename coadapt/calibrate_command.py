@@ -54,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser, integer: Callable[[str], int]
 
 
 @dataclass(frozen=True)
-class Plan:
+class Calibration:
     """The checked request: what to measure and where everything goes."""
 
     map_path: Path
@@ -67,14 +67,14 @@ class Plan:
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
-    plan = _check(args)
-    header = make_header(hashlib.sha256(plan.map_path.read_bytes()).hexdigest(), args.trials, args.seed)
+    calib = _check(args)
+    header = make_header(hashlib.sha256(calib.map_path.read_bytes()).hexdigest(), args.trials, args.seed)
     writer, finished = open_progress(progress_path(args.out), header, args.resume)
-    by_id = {c.id: c for c in plan.configurations}
+    by_id = {c.id: c for c in calib.configurations}
     todo = [CellJob(cell, by_id[cell.configuration].components, by_id[cell.configuration].speed_mps,
-                    args.trials, args.seed) for cell in plan.cells if cell not in finished]
-    results = {cell: finished[cell] for cell in plan.cells if cell in finished}
-    bar = ProgressBar(len(plan.cells), len(results), label="coadapt calibrate")
+                    args.trials, args.seed) for cell in calib.cells if cell not in finished]
+    results = {cell: finished[cell] for cell in calib.cells if cell in finished}
+    bar = ProgressBar(len(calib.cells), len(results), label="coadapt calibrate")
     started = time.monotonic()
     measured_now: list[CellResult] = []
 
@@ -86,23 +86,23 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
     try:
         bar.tick(force=True)
-        run_campaign(plan.world, todo, args.jobs, finished_cell, bar.tick)
+        run_campaign(calib.world, todo, args.jobs, finished_cell, bar.tick)
     finally:
         bar.close()
         writer.close()
     wall_s = time.monotonic() - started
-    ordered = [results[cell] for cell in plan.cells]
-    output = map_bytes(calibrated_map(plan.raw, plan.world, [r.entry() for r in ordered]))
-    comparison, pages = _report(plan, args, ordered) if plan.report_dir is not None else (None, {})
+    ordered = [results[cell] for cell in calib.cells]
+    output = map_bytes(calibrated_map(calib.raw, calib.world, [r.entry() for r in ordered]))
+    comparison, pages = _report(calib, args, ordered) if calib.report_dir is not None else (None, {})
     write_atomically(args.out, output, "--out")
     for path, data in pages.items():
         write_atomically(path, data, "--report")
     writer.remove()
-    print("\n".join(_summary(plan, args, ordered, measured_now, wall_s, comparison)), flush=True)
+    print("\n".join(_summary(calib, args, ordered, measured_now, wall_s, comparison)), flush=True)
     return 0
 
 
-def _check(args: argparse.Namespace) -> Plan:
+def _check(args: argparse.Namespace) -> Calibration:
     """Every input and output checked before any simulation."""
     style = load_style()
     configurations = synthesize(style)
@@ -129,7 +129,7 @@ def _check(args: argparse.Namespace) -> Plan:
     if progress_path(args.out).exists() and not args.resume:
         raise ProgressFileError(f"--out: {progress_path(args.out)} holds an unfinished calibration: pass --resume "
                                 "to continue it, or remove the file to start again")
-    return Plan(Path(map_path), world, raw, is_cp3, configurations, cells, report_dir)
+    return Calibration(Path(map_path), world, raw, is_cp3, configurations, cells, report_dir)
 
 
 def _edge(world: WorldMap, text: str) -> tuple[str, str]:
@@ -163,24 +163,25 @@ def _measured(results: list[CellResult]) -> dict[tuple[frozenset[str], str], Mea
             Measured(r.success_rate, r.hit_rate, r.fail_or_hit_rate, r.time_mean_s) for r in results}
 
 
-def _report(plan: Plan, args: argparse.Namespace, results: list[CellResult]) -> tuple[Comparison, dict[Path, bytes]]:
+def _report(calib: Calibration, args: argparse.Namespace,
+            results: list[CellResult]) -> tuple[Comparison, dict[Path, bytes]]:
     """The comparison, and the markdown page and PNG to write (rendered before anything is written)."""
-    assert plan.report_dir is not None
-    slow = {c.id for c in plan.configurations if abs(c.speed_mps - 0.35) < 1e-9}
-    comparison = compare(_measured(results), plan.world.statistics, slow)
-    reference = "CMU's Gazebo statistics in the CP3 map" if plan.is_cp3 else "the map's own statistics"
-    title = f"Calibration of the simulator on {plan.world.name} against {reference}"
+    assert calib.report_dir is not None
+    slow = {c.id for c in calib.configurations if abs(c.speed_mps - 0.35) < 1e-9}
+    comparison = compare(_measured(results), calib.world.statistics, slow)
+    reference = "CMU's Gazebo statistics in the CP3 map" if calib.is_cp3 else "the map's own statistics"
+    title = f"Calibration of the simulator on {calib.world.name} against {reference}"
     selection = (f" --configs {' '.join(args.configs)}" if args.configs else "") + \
         (f" --edges {' '.join(args.edges)}" if args.edges else "")
     preamble = [
-        f"Written by `coadapt calibrate --map {plan.map_path.name} --trials {args.trials} --seed {args.seed}"
+        f"Written by `coadapt calibrate --map {calib.map_path.name} --trials {args.trials} --seed {args.seed}"
         f"{selection}` ({len(results)} cells, {sum(len(r.trials) for r in results)} traversals of the pymunk "
         f"simulator, each cell's trials alternating directions). Ours: the share of trials that arrived, "
         f"that had a harmful collision, and the mean time of those that arrived. Reference: {reference}.",
     ]
-    name = f"calibration-{plan.world.name}"
-    return comparison, {plan.report_dir / f"{name}.md": markdown(comparison, title, preamble).encode(),
-                        plan.report_dir / f"{name}.png": scatter_png(comparison, title)}
+    name = f"calibration-{calib.world.name}"
+    return comparison, {calib.report_dir / f"{name}.md": markdown(comparison, title, preamble).encode(),
+                        calib.report_dir / f"{name}.png": scatter_png(comparison, title)}
 
 
 def _cpu_model() -> str:
@@ -193,43 +194,52 @@ def _cpu_model() -> str:
     return "unknown CPU"
 
 
-def _summary(plan: Plan, args: argparse.Namespace, results: list[CellResult], measured_now: list[CellResult],
-             wall_s: float, comparison: Comparison | None) -> list[str]:
+def _summary(calib: Calibration, args: argparse.Namespace, results: list[CellResult],
+             measured_now: list[CellResult], wall_s: float, comparison: Comparison | None) -> list[str]:
     traversals = sum(len(r.trials) for r in results)
-    edges = len({(c.a, c.b) for c in plan.cells})
-    configs = len({c.configuration for c in plan.cells})
+    edges = len({(c.a, c.b) for c in calib.cells})
+    configs = len({c.configuration for c in calib.cells})
+    resumed = len(results) - len(measured_now)
     lines = [f"coadapt calibrate: {len(results)} cells ({edges} edges x {configs} configurations, {args.trials} "
-             f"trials each: {traversals} traversals) of map {plan.world.name} -> {args.out}"
-             + (f" ({len(results) - len(measured_now)} resumed)" if len(measured_now) < len(results) else "")]
-    speeds = {c.id: c.speed_mps for c in plan.configurations}
+             f"trials each: {traversals} traversals) of map {calib.world.name} -> {args.out}"
+             + (f" ({resumed} resumed)" if resumed else "")]
     if measured_now:
-        cell_wall = sum(r.wall_s for r in measured_now)
-        simulated = sum(r.simulated_s for r in measured_now)
-        count = sum(len(r.trials) for r in measured_now)
-        nominal = sum(len(r.trials) * plan.world.edge(r.cell.a, r.cell.b).distance_m / speeds[r.cell.configuration]
-                      for r in measured_now)
-        lines.append(f"wall time {wall_s:.1f} s at --jobs {args.jobs}; a traversal takes {cell_wall / count:.2f} s "
-                     f"of one core on average for {simulated / count:.1f} simulated s "
-                     f"({simulated / cell_wall:.1f}x real time) on {_cpu_model()}")
-        per_sim_s, sim_per_nominal = cell_wall / simulated, simulated / nominal
-        for name, path in _cost_maps():
-            try:
-                world = load_map(path)
-            except (MapError, OSError):
-                continue
-            cost = sum(COST_TRIALS * e.distance_m / c.speed_mps for e in world.edges for c in plan.configurations)
-            hours = cost * sim_per_nominal * per_sim_s / COST_JOBS / 3600
-            lines.append(f"cost estimate, a full calibration of {name} ({len(world.edges)} edges x "
-                         f"{len(plan.configurations)} configurations, {COST_TRIALS} trials, --jobs {COST_JOBS}): "
-                         f"{hours:.1f} h at this run's speed")
+        lines += _cost(calib, args, measured_now, wall_s)
     if comparison is not None:
-        assert plan.report_dir is not None
-        lines.append(f"comparison with the map's statistics: {plan.report_dir / f'calibration-{plan.world.name}.md'} "
-                     f"and .png; over all cells mean |Δ success| {_fmt(comparison.overall.mean_abs_success)}, "
-                     f"mean |Δ hit| {_fmt(comparison.overall.mean_abs_hit)}; effect cells "
-                     f"({comparison.overall_effect.cells}): {_fmt(comparison.overall_effect.mean_abs_success)}, "
+        assert calib.report_dir is not None
+        page = calib.report_dir / f"calibration-{calib.world.name}.md"
+        lines.append(f"comparison with the map's statistics: {page} and .png; over all cells mean |Δ success| "
+                     f"{_fmt(comparison.overall.mean_abs_success)}, mean |Δ hit| "
+                     f"{_fmt(comparison.overall.mean_abs_hit)}; effect cells ({comparison.overall_effect.cells}): "
+                     f"{_fmt(comparison.overall_effect.mean_abs_success)}, "
                      f"{_fmt(comparison.overall_effect.mean_abs_hit)}")
         lines += [f"  {t.verdict}: {t.text}" for t in comparison.targets()]
+    return lines
+
+
+def _cost(calib: Calibration, args: argparse.Namespace, measured: list[CellResult], wall_s: float) -> list[str]:
+    """What a traversal cost in this run, and what a full calibration of the shipped building and
+    of CP3 would (10 trials, 2 workers): each cell's nominal time (length / speed) scaled by this
+    run's simulated-to-nominal and wall-to-simulated ratios."""
+    speeds = {c.id: c.speed_mps for c in calib.configurations}
+    cell_wall = sum(r.wall_s for r in measured)
+    simulated = sum(r.simulated_s for r in measured)
+    count = sum(len(r.trials) for r in measured)
+    nominal = sum(len(r.trials) * calib.world.edge(r.cell.a, r.cell.b).distance_m / speeds[r.cell.configuration]
+                  for r in measured)
+    lines = [f"wall time {wall_s:.1f} s at --jobs {args.jobs}; a traversal takes {cell_wall / count:.2f} s of one "
+             f"core on average for {simulated / count:.1f} simulated s ({simulated / cell_wall:.1f}x real time) "
+             f"on {_cpu_model()}"]
+    for name, path in _cost_maps():
+        try:
+            world = load_map(path)
+        except (MapError, OSError):
+            continue
+        full = sum(COST_TRIALS * e.distance_m / c.speed_mps for e in world.edges for c in calib.configurations)
+        hours = full * (simulated / nominal) * (cell_wall / simulated) / COST_JOBS / 3600
+        lines.append(f"cost estimate, a full calibration of {name} ({len(world.edges)} edges x "
+                     f"{len(calib.configurations)} configurations, {COST_TRIALS} trials, --jobs {COST_JOBS}): "
+                     f"{hours:.1f} h at this run's speed")
     return lines
 
 

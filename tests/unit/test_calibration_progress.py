@@ -81,3 +81,41 @@ def test_calibrate_resume_keeps_the_recorded_cells_and_measures_the_rest(
                                        "hit_rate": 0.5}
     assert second["mrpt-lidar-68"] == first["mrpt-lidar-68"]  # measured again, the same seeds: the same
     assert not progress_path(out).exists()
+
+
+class FakeStream:
+    def __init__(self, tty: bool) -> None:
+        self.tty, self.text = tty, ""
+
+    def isatty(self) -> bool:
+        return self.tty
+
+    def write(self, text: str) -> int:
+        self.text += text
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+def test_the_progress_bar_shows_rate_and_time_left_in_place_or_as_plain_lines() -> None:
+    from evaluation.calibration.progress_bar import ProgressBar
+    now = [0.0]
+    plain = FakeStream(tty=False)
+    bar = ProgressBar(20, done=0, label="calibrate", stream=plain, clock=lambda: now[0])  # type: ignore[arg-type]
+    bar.tick()
+    for _ in range(4):
+        now[0] += 30.0
+        bar.advance()
+    lines = plain.text.splitlines()
+    assert lines == ["calibrate: 0/20 cells (0%), 0m00s elapsed",
+                     "calibrate: 2/20 cells (10%), 2.0 cells/min, 9m00s left, 1m00s elapsed",
+                     "calibrate: 4/20 cells (20%), 2.0 cells/min, 8m00s left, 2m00s elapsed"]
+    terminal = FakeStream(tty=True)
+    bar = ProgressBar(20, done=10, stream=terminal, clock=lambda: now[0])  # type: ignore[arg-type]
+    now[0] += 60.0
+    bar.advance(5)
+    bar.close()
+    assert "\n" not in terminal.text[:-1] and terminal.text.endswith("15/20 cells (75%), 5.0 cells/min, 1m00s left, "
+                                                                    "1m00s elapsed\n")
+    assert terminal.text.startswith("\r\033[K")
