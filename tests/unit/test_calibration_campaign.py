@@ -14,7 +14,8 @@ from adaptation_manager.planning.planner import Planner, PlanRequest
 from coadapt.cli import main
 from evaluation.calibration.campaign import Cell, CellJob, CellResult, measure_cell, run_campaign
 from evaluation.calibration.seeds import MAX_TRIAL_SEED, trial_seed
-from world_description import load_map
+from robot_sim.mission import TraversalResult
+from world_description import WorldMap, load_map
 from world_description.resources import default_map_path
 
 SHORT_EDGE = ("w8", "w28")  # 3.5 m, the dock's door
@@ -72,9 +73,10 @@ def test_a_cells_trials_alternate_directions_with_their_derived_seeds(monkeypatc
     driven: list[tuple[list[str], int]] = []
     real = robot_sim.mission.traverse
 
-    def spy(world_map: object, path: list[str], components: frozenset[str], speed: float, seed: int) -> object:
+    def spy(world_map: WorldMap, path: list[str], components: frozenset[str], speed: float,
+            seed: int) -> TraversalResult:
         driven.append((path, seed))
-        return real(world, path, components, speed, seed)
+        return real(world_map, path, components, speed, seed)
 
     monkeypatch.setattr(robot_sim.mission, "traverse", spy)
     result = measure_cell(world, CellJob(Cell(*SHORT_EDGE, configuration.id), configuration.components,
