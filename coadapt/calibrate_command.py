@@ -20,7 +20,7 @@ from evaluation.calibration.campaign import Cell, CellJob, CellResult, run_campa
 from evaluation.calibration.comparison import Comparison, Measured, compare
 from evaluation.calibration.map_output import PROJECT_FORMAT, calibrated_map, map_bytes
 from evaluation.calibration.progress_bar import ProgressBar
-from evaluation.calibration.progress_file import ProgressFileError, make_header, open_progress, progress_path
+from evaluation.calibration.progress_file import make_header, open_progress, progress_path, refuse_unfinished
 from evaluation.calibration.report import markdown, scatter_png
 from world_description import MapError, WorldMap, load_map
 from world_description.input_files import MAX_MAP_BYTES, read_json
@@ -126,9 +126,8 @@ def _check(args: argparse.Namespace) -> Calibration:
     report_dir = _report_dir(args, world, is_cp3)
     if report_dir is not None:
         check_output_dir(report_dir, "--report")
-    if progress_path(args.out).exists() and not args.resume:
-        raise ProgressFileError(f"--out: {progress_path(args.out)} holds an unfinished calibration: pass --resume "
-                                "to continue it, or remove the file to start again")
+    if not args.resume:
+        refuse_unfinished(progress_path(args.out))
     return Calibration(Path(map_path), world, raw, is_cp3, configurations, cells, report_dir)
 
 

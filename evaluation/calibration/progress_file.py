@@ -50,12 +50,18 @@ class ProgressWriter:
         self.path.unlink(missing_ok=True)
 
 
+def refuse_unfinished(path: Path) -> None:
+    """An existing progress file holds work a fresh start would lose: refuse it without --resume."""
+    if path.exists():
+        raise ProgressFileError(f"--out: {path} holds an unfinished calibration: pass --resume to continue it, "
+                                "or remove the file to start again")
+
+
 def open_progress(path: Path, header: dict[str, Any], resume: bool) -> tuple[ProgressWriter, dict[Cell, CellResult]]:
     """The writer, and with `resume` the cells an earlier run finished. Without `resume` an
     existing file is refused (it holds work that would be lost)."""
-    if path.exists() and not resume:
-        raise ProgressFileError(f"--out: {path} holds an unfinished calibration: pass --resume to continue it, "
-                                "or remove the file to start again")
+    if not resume:
+        refuse_unfinished(path)
     if not (resume and path.exists()):
         path.parent.mkdir(parents=True, exist_ok=True)
         stream = path.open("w", encoding="utf-8")
