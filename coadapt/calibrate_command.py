@@ -173,7 +173,7 @@ def _report(calib: Calibration, args: argparse.Namespace,
     selection = (f" --configs {' '.join(args.configs)}" if args.configs else "") + \
         (f" --edges {' '.join(args.edges)}" if args.edges else "")
     preamble = [
-        f"Written by `coadapt calibrate --map {calib.map_path.name} --trials {args.trials} --seed {args.seed}"
+        f"Written by `coadapt calibrate --map {_shown(calib.map_path)} --trials {args.trials} --seed {args.seed}"
         f"{selection}` ({len(results)} cells, {sum(len(r.trials) for r in results)} traversals of the pymunk "
         f"simulator, each cell's trials alternating directions). Ours: the share of trials that arrived, "
         f"that had a harmful collision, and the mean time of those that arrived. Reference: {reference}.",
@@ -181,6 +181,11 @@ def _report(calib: Calibration, args: argparse.Namespace,
     name = f"calibration-{calib.world.name}"
     return comparison, {calib.report_dir / f"{name}.md": markdown(comparison, title, preamble).encode(),
                         calib.report_dir / f"{name}.png": scatter_png(comparison, title)}
+
+
+def _shown(path: Path) -> str:
+    """A path for a page others read: as given when relative, else its name (no machine's folders)."""
+    return str(path) if not path.is_absolute() else path.name
 
 
 def _cpu_model() -> str:
