@@ -20,7 +20,13 @@ from evaluation.calibration.campaign import Cell, CellJob, CellResult, run_campa
 from evaluation.calibration.comparison import Comparison, Measured, compare
 from evaluation.calibration.map_output import PROJECT_FORMAT, calibrated_map, map_bytes
 from evaluation.calibration.progress_bar import ProgressBar
-from evaluation.calibration.progress_file import make_header, open_progress, progress_path, refuse_unfinished
+from evaluation.calibration.progress_file import (
+    make_header,
+    open_progress,
+    progress_path,
+    refuse_unfinished,
+    simulator_fingerprint,
+)
 from evaluation.calibration.report import markdown, scatter_png
 from world_description import MapError, WorldMap, load_map
 from world_description.input_files import MAX_MAP_BYTES, read_json
@@ -68,7 +74,8 @@ class Calibration:
 
 def run_calibrate(args: argparse.Namespace) -> int:
     calib = _check(args)
-    header = make_header(hashlib.sha256(calib.map_path.read_bytes()).hexdigest(), args.trials, args.seed)
+    header = make_header(hashlib.sha256(calib.map_path.read_bytes()).hexdigest(), args.trials, args.seed,
+                         simulator_fingerprint())
     writer, finished = open_progress(progress_path(args.out), header, args.resume)
     by_id = {c.id: c for c in calib.configurations}
     todo = [CellJob(cell, by_id[cell.configuration].components, by_id[cell.configuration].speed_mps,

@@ -5,6 +5,7 @@ redoing or losing cells. A torn last line (the process died mid-write) is discar
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -25,8 +26,20 @@ def progress_path(out: Path) -> Path:
     return out.with_name(f"{out.name}.progress.jsonl")
 
 
-def make_header(map_sha256: str, trials: int, seed: int) -> dict[str, Any]:
-    return {"format": FORMAT, "version": VERSION, "map_sha256": map_sha256, "trials": trials, "seed": seed}
+def make_header(map_sha256: str, trials: int, seed: int, simulator_sha256: str = "") -> dict[str, Any]:
+    return {"format": FORMAT, "version": VERSION, "map_sha256": map_sha256, "trials": trials, "seed": seed,
+            "simulator_sha256": simulator_sha256}
+
+
+def simulator_fingerprint() -> str:
+    """A digest of the simulator's code: cells measured before it changed must not be mixed
+    with cells measured after (the outcomes come from it, not only from the map and seeds)."""
+    import robot_sim
+    digest = hashlib.sha256()
+    root = Path(robot_sim.__file__).parent
+    for source in sorted(root.rglob("*.py")):
+        digest.update(source.relative_to(root).as_posix().encode() + b"\0" + source.read_bytes() + b"\0")
+    return digest.hexdigest()
 
 
 class ProgressWriter:
@@ -87,9 +100,9 @@ def read_progress(path: Path, header: dict[str, Any]) -> tuple[dict[Cell, CellRe
         found = None
     if not isinstance(found, dict) or found.get("format") != FORMAT:
         raise ProgressFileError(f"--resume: {path} is not a calibration progress file")
-    for key in ("version", "map_sha256", "trials", "seed"):
+    for key in ("version", "map_sha256", "simulator_sha256", "trials", "seed"):
         if found.get(key) != header[key]:
-            what = "the map file's contents" if key == "map_sha256" else key
+            what = {"map_sha256": "the map file's contents", "simulator_sha256": "simulator code"}.get(key, key)
             raise ProgressFileError(f"--resume: {path} was started with different {what} "
                                     f"({found.get(key)!r}, now {header[key]!r}); remove it to start again")
     finished: dict[Cell, CellResult] = {}

@@ -10,7 +10,13 @@ import pytest
 
 from coadapt.cli import main
 from evaluation.calibration.campaign import Cell, CellResult
-from evaluation.calibration.progress_file import ProgressFileError, make_header, open_progress, progress_path
+from evaluation.calibration.progress_file import (
+    ProgressFileError,
+    make_header,
+    open_progress,
+    progress_path,
+    simulator_fingerprint,
+)
 from evaluation.calibration.statistics_entry import TrialOutcome
 
 HEADER = make_header("0" * 64, 2, 7)
@@ -47,6 +53,8 @@ def test_a_progress_file_of_another_calibration_is_refused(tmp_path: Path) -> No
         open_progress(path, make_header("0" * 64, 3, 7), resume=True)
     with pytest.raises(ProgressFileError, match="different the map file's contents"):
         open_progress(path, make_header("1" * 64, 2, 7), resume=True)
+    with pytest.raises(ProgressFileError, match="different simulator code"):
+        open_progress(path, make_header("0" * 64, 2, 7, simulator_fingerprint()), resume=True)
     path.write_text(json.dumps(HEADER) + "\nnot json\n" + json.dumps(result("w1", "w2", "x", 1.0).to_json()) + "\n")
     with pytest.raises(ProgressFileError, match="line 2 is not a finished cell"):
         open_progress(path, HEADER, resume=True)
@@ -65,7 +73,7 @@ def test_calibrate_resume_keeps_the_recorded_cells_and_measures_the_rest(
     import hashlib
 
     from world_description.resources import default_map_path
-    header = make_header(hashlib.sha256(default_map_path().read_bytes()).hexdigest(), 2, 7)
+    header = make_header(hashlib.sha256(default_map_path().read_bytes()).hexdigest(), 2, 7, simulator_fingerprint())
     recorded = CellResult(Cell("w8", "w28", "amcl-lidar-68"),
                           (TrialOutcome(True, 123.0, True), TrialOutcome(False, 50.0, False)), 9.0)
     progress_path(out).write_text(json.dumps(header) + "\n" + json.dumps(recorded.to_json()) + "\n"
