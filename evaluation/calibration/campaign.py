@@ -132,6 +132,8 @@ def run_campaign(world: WorldMap, jobs: Iterable[CellJob], workers: int,
             on_result(measure_cell(world, job))
             on_wait()
         return
+    # the longest cells first, so that no worker is left with a long one while the others idle
+    pending_jobs.sort(key=lambda job: world.edge(job.cell.a, job.cell.b).distance_m / job.speed_mps, reverse=True)
     context = multiprocessing.get_context("forkserver")  # fork is unsafe in a process with threads
     executor = ProcessPoolExecutor(min(workers, len(pending_jobs)), mp_context=context,
                                    initializer=_start_worker, initargs=(world,))
