@@ -19,7 +19,6 @@ from adaptation_manager.planning.configuration_synthesis import synthesize
 from evaluation.calibration.campaign import Cell, CellJob, CellResult, run_campaign
 from evaluation.calibration.comparison import Comparison, Measured, compare
 from evaluation.calibration.map_output import PROJECT_FORMAT, calibrated_map, map_bytes
-from evaluation.calibration.progress_bar import ProgressBar
 from evaluation.calibration.progress_file import (
     make_header,
     open_progress,
@@ -28,6 +27,8 @@ from evaluation.calibration.progress_file import (
     simulator_fingerprint,
 )
 from evaluation.calibration.report import markdown, scatter_png
+from evaluation.machine import cpu_model
+from evaluation.progress_bar import ProgressBar
 from world_description import MapError, WorldMap, load_map
 from world_description.input_files import MAX_MAP_BYTES, read_json
 from world_description.output_files import check_output_dir, check_output_file, write_atomically
@@ -195,16 +196,6 @@ def _shown(path: Path) -> str:
     return str(path) if not path.is_absolute() else path.name
 
 
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown CPU"
-
-
 def _summary(calib: Calibration, args: argparse.Namespace, results: list[CellResult],
              measured_now: list[CellResult], wall_s: float, comparison: Comparison | None) -> list[str]:
     traversals = sum(len(r.trials) for r in results)
@@ -240,7 +231,7 @@ def _cost(calib: Calibration, args: argparse.Namespace, measured: list[CellResul
                   for r in measured)
     lines = [f"wall time {wall_s:.1f} s at --jobs {args.jobs}; a traversal takes {cell_wall / count:.2f} s of one "
              f"core on average for {simulated / count:.1f} simulated s ({simulated / cell_wall:.1f}x real time) "
-             f"on {_cpu_model()}"]
+             f"on {cpu_model()}"]
     for name, path in _cost_maps():
         try:
             world = load_map(path)

@@ -76,9 +76,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
     from evaluation.planner_sweep.aggregate import overall
     from evaluation.planner_sweep.executors import ClusterError, MapText, check_cluster
     from evaluation.planner_sweep.missions import MissionChoiceError
-    from evaluation.planner_sweep.progress import Progress
     from evaluation.planner_sweep.results import RUNS_FILE, ResumeError, load_rows
     from evaluation.planner_sweep.space import PERTURBATIONS, PREFERENCES, SWEEP_MODES
+    from evaluation.progress_bar import ProgressBar
     from world_description import load_map
     from world_description.output_files import check_output_dir
     from world_description.resources import default_map_path
@@ -122,9 +122,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
          f"{len(PREFERENCES)} preferences x {len(PERTURBATIONS)} perturbations x {len(SWEEP_MODES)} modes = "
          f"{total} runs ({len(done)} already in {out}), {where}")
     started = time.monotonic()
-    progress = Progress(total, len(done), sys.stderr)
+    progress = ProgressBar(total, len(done), label="coadapt evaluate planner", unit="runs")
     written = sweep.run(out, spec, tasks, done, progress.advance)
-    progress.finish()
+    progress.close()
     elapsed = time.monotonic() - started
     rows = load_rows(out / RUNS_FILE)
     title = f"{world.name}, {len(chosen)} missions, seed {seed}"
@@ -132,9 +132,9 @@ def run_evaluate(args: argparse.Namespace) -> int:
     gap_runs = []
     if monolithic:
         _say(f"monolithic optimality gap: {monolithic} sampled re-plans, budget {budget:g} s each")
-        gap_progress = Progress(min(monolithic, len(rows)), 0, sys.stderr)
+        gap_progress = ProgressBar(min(monolithic, len(rows)), 0, label="monolithic gap", unit="re-plans")
         gap_runs = sweep.write_gap(out, planner, rows, spec, title, gap_progress.advance)
-        gap_progress.finish()
+        gap_progress.close()
     summary = overall(cells)
     errors = sum(r["status"] == "error" for r in rows)
     print(f"{len(rows)} runs in {out / RUNS_FILE} ({written} this time, {elapsed:.0f} s, "

@@ -107,7 +107,7 @@ class FakeStream:
 
 
 def test_the_progress_bar_shows_rate_and_time_left_in_place_or_as_plain_lines() -> None:
-    from evaluation.calibration.progress_bar import ProgressBar
+    from evaluation.progress_bar import ProgressBar
     now = [0.0]
     plain = FakeStream(tty=False)
     bar = ProgressBar(20, done=0, label="calibrate", stream=plain, clock=lambda: now[0])  # type: ignore[arg-type]

@@ -1,6 +1,6 @@
-"""A progress line on stderr for long campaigns: done/total, rate and time left. Redrawn in
-place on a terminal; on a pipe or file, a plain line every tenth of the work or every minute,
-so a log stays readable."""
+"""A progress line on stderr for long campaigns (calibration, the planner sweep): done/total,
+rate and time left. Redrawn in place on a terminal; on a pipe or file, a plain line every
+tenth of the work or every minute, so a log stays readable."""
 
 from __future__ import annotations
 
