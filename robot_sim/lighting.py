@@ -1,7 +1,10 @@
 """Illumination: ceiling lights that can be switched at run time, and the lux they give a point.
 
-Each light that is on adds peak * (1 - (d / reach)^2) lux within `reach` metres (a smooth
-fall-off); an ambient floor keeps switched-off corridors dim rather than pitch black.
+Each light that is on adds `peak` lux to every point within `reach` metres of it and nothing
+beyond, as CP3's Gazebo lights do (point lights with constant attenuation, no linear or
+quadratic term, cut off at their range): a lit corridor is lit along its whole length, a
+corridor whose lights are off is dark but for the ends its neighbours' lights reach. An ambient
+floor keeps switched-off corridors dim rather than pitch black.
 
 Which lights light an edge is the map's rule (`WorldMap.lights_near`, the one
 `robot_sim.mission.lights_on_edges` uses to darken edges): an edge is dark when it has such
@@ -50,8 +53,8 @@ class Lighting:
         if not len(self.ids):
             return p.ambient_lux
         d_sq = (self.positions[:, 0] - x) ** 2 + (self.positions[:, 1] - y) ** 2
-        contribution = p.peak_lux * np.clip(1.0 - d_sq / (p.reach_m * p.reach_m), 0.0, None)
-        return float(p.ambient_lux + contribution[self.on].sum())
+        reaching = self.on & (d_sq <= p.reach_m * p.reach_m)
+        return float(p.ambient_lux + p.peak_lux * np.count_nonzero(reaching))
 
 
 def dark_edges(world_map: WorldMap, lights_off: Collection[str]) -> tuple[Edge, ...]:

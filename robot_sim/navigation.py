@@ -4,6 +4,14 @@ It heads for each waypoint in turn at the configured speed, turning on the spot 
 heading error is large. Obstacles its active scan can see make it slow down and steer round
 them (a small vector-field-histogram: among headings near the goal bearing, the nearest one
 that is free far enough); obstacles the scan cannot see (low boxes for a lidar) it drives into.
+
+A bump (the bumper closing) stops the robot as it stops move_base: the bumper's mark in the
+costmap puts the robot's own footprint in collision, the local planner finds no trajectory, and
+move_base runs a recovery (a clearing rotation on the spot). A lidar robot's laser then clears
+the mark again (its beams pass over the low box), so nothing steers it away from an unseen box:
+it drives on, bumps again if it is still in the way, and once its recoveries are spent without
+progress (0.2 m) it gives the goal up: ABORTED. The same happens when the robot makes no
+progress for 10 s (move_base's oscillation watchdog; turtlebot's figures).
 """
 
 from __future__ import annotations
@@ -15,7 +23,7 @@ from enum import Enum
 import numpy as np
 
 from robot_sim.frames import wrap_angle
-from robot_sim.observations import LaserScan, Pose
+from robot_sim.observations import FloatArray, LaserScan, Pose
 
 
 class NavigationStatus(Enum):
@@ -23,6 +31,7 @@ class NavigationStatus(Enum):
     ARRIVED = "arrived"
     LOST = "lost"  # localization lost: stop rather than drive blind
     IDLE = "idle"
+    ABORTED = "aborted"  # no progress through every recovery: the goal is given up
 
 
 @dataclass(frozen=True)
@@ -39,6 +48,13 @@ class NavigationParams:
     back_up_speed_mps: float = 0.1
     candidate_span_rad: float = math.radians(50.0)
     candidates: int = 11
+    oscillation_timeout_s: float = 10.0  # move_base: no progress this long starts a recovery
+    oscillation_distance_m: float = 0.2  # ... progress being a move of this much
+    recovery_turn_rad: float = 2 * math.pi  # rotate_recovery: a full turn on the spot
+    recovery_turn_speed: float = 1.0
+    max_recoveries: int = 2  # conservative and aggressive reset, each with its rotation
+    memory_s: float = 3.0  # the local costmap keeps what the scan saw this long (boxes passed)
+    memory_range_m: float = 2.0  # ... within this distance
 
 
 class WaypointFollower:
@@ -50,20 +66,64 @@ class WaypointFollower:
         self._blocked_since: float | None = None
         self._backing_until = -1.0
         self._turn_sign = 0.0  # while blocked, keep turning the way it started (no dithering)
+        self._progress: tuple[float, float, float] | None = None  # (x, y, time) last progress
+        self._recovering_until = -1.0
+        self.recoveries = 0
+        # obstacle points the scan saw lately, in the map frame: (stamp, xs, ys)
+        self._memory: list[tuple[float, FloatArray, FloatArray]] = []
 
     def follow(self, path: list[tuple[str, float, float]], speed_mps: float) -> None:
         """Drive through (name, x, y) waypoints in order at `speed_mps`."""
         self.path, self.index, self.speed_mps = list(path), 0, speed_mps
+        self._progress, self._recovering_until, self.recoveries = None, -1.0, 0
+
+    def _watchdog(self, estimate: Pose, now_s: float, bumped: bool) -> NavigationStatus | None:
+        """move_base's recoveries: ABORTED once every recovery passed without progress,
+        DRIVING while a recovery rotation runs, None otherwise. A bump starts a recovery at
+        once; so does no progress for `oscillation_timeout_s`."""
+        p = self.params
+        if now_s < self._recovering_until:
+            return NavigationStatus.DRIVING
+        if bumped:
+            return self._recover(estimate, now_s)
+        if self._progress is None or math.hypot(estimate.x - self._progress[0],
+                                                 estimate.y - self._progress[1]) >= p.oscillation_distance_m:
+            if self._progress is not None:
+                self.recoveries = 0
+            self._progress = (estimate.x, estimate.y, now_s)
+            return None
+        if now_s - self._progress[2] < p.oscillation_timeout_s:
+            return None
+        return self._recover(estimate, now_s)
+
+    def _recover(self, estimate: Pose, now_s: float) -> NavigationStatus:
+        p = self.params
+        if self.recoveries >= p.max_recoveries:
+            return NavigationStatus.ABORTED
+        self.recoveries += 1
+        self._recovering_until = now_s + p.recovery_turn_rad / p.recovery_turn_speed
+        if self._progress is None:
+            self._progress = (estimate.x, estimate.y, self._recovering_until)
+        else:
+            self._progress = (self._progress[0], self._progress[1], self._recovering_until)
+        return NavigationStatus.DRIVING
 
     def control(self, estimate: Pose | None, scan: LaserScan | None,
-                now_s: float = 0.0) -> tuple[float, float, NavigationStatus]:
+                now_s: float = 0.0, bumped: bool = False) -> tuple[float, float, NavigationStatus]:
         """(v, omega) toward the next waypoint, and the navigation status. `now_s` times the
-        recovery: blocked for `blocked_patience_s`, the robot backs up for `back_up_s`."""
+        recoveries: blocked by what the scan sees for `blocked_patience_s`, the robot backs up
+        for `back_up_s`; `bumped` (the bumper closed since the last call) starts a move_base
+        recovery."""
         if self.index >= len(self.path):
             return 0.0, 0.0, NavigationStatus.ARRIVED if self.path else NavigationStatus.IDLE
         if estimate is None:
             return 0.0, 0.0, NavigationStatus.LOST
         p = self.params
+        watchdog = self._watchdog(estimate, now_s, bumped)
+        if watchdog is NavigationStatus.ABORTED:
+            return 0.0, 0.0, watchdog
+        if watchdog is NavigationStatus.DRIVING:
+            return 0.0, p.recovery_turn_speed, watchdog
         _, gx, gy = self.path[self.index]
         distance = math.hypot(gx - estimate.x, gy - estimate.y)
         if distance <= p.goal_tolerance_m:
@@ -74,7 +134,8 @@ class WaypointFollower:
         bearing = wrap_angle(math.atan2(gy - estimate.y, gx - estimate.x) - estimate.theta)
         v = self.speed_mps
         if scan is not None:
-            bearing, free = self._steer(bearing, scan, distance)
+            self._remember(estimate, scan)
+            bearing, free = self._steer(bearing, scan, distance, self._remembered(estimate, scan))
             if free < p.stop_distance_m:
                 if self._blocked_since is None:
                     self._blocked_since = now_s
@@ -94,13 +155,44 @@ class WaypointFollower:
             return 0.0, math.copysign(1.0, bearing), NavigationStatus.DRIVING
         return min(v, self.speed_mps), p.heading_gain * bearing, NavigationStatus.DRIVING
 
-    def _steer(self, bearing: float, scan: LaserScan, distance: float) -> tuple[float, float]:
+    def _remember(self, estimate: Pose, scan: LaserScan) -> None:
+        """Keep the scan's near returns in the map frame for `memory_s` (a box the robot is
+        passing has left the scanner's view but is still there)."""
+        p = self.params
+        if self._memory and self._memory[-1][0] >= scan.stamp_s:
+            return
+        near = scan.ranges < min(scan.range_max, p.memory_range_m)
+        angles = scan.angles()[near] + estimate.theta
+        ranges = scan.ranges[near]
+        self._memory.append((scan.stamp_s, estimate.x + ranges * np.cos(angles), estimate.y + ranges * np.sin(angles)))
+        while self._memory and self._memory[0][0] < scan.stamp_s - p.memory_s:
+            self._memory.pop(0)
+
+    def _remembered(self, estimate: Pose, scan: LaserScan) -> tuple[FloatArray, FloatArray]:
+        """The remembered points in the robot's frame (x ahead, y left) that the scan does not
+        cover now: inside its view the scan itself says what is there (a costmap's clearing)."""
+        if not self._memory:
+            empty = np.zeros(0)
+            return empty, empty
+        dx = np.concatenate([m[1] for m in self._memory]) - estimate.x
+        dy = np.concatenate([m[2] for m in self._memory]) - estimate.y
+        c, s = math.cos(estimate.theta), math.sin(estimate.theta)
+        xs, ys = c * dx + s * dy, -s * dx + c * dy
+        half_view = scan.angle_increment * (len(scan.ranges) - 1) / 2
+        out_of_view = np.abs(np.arctan2(ys, xs)) > half_view
+        return xs[out_of_view], ys[out_of_view]
+
+    def _steer(self, bearing: float, scan: LaserScan, distance: float,
+               remembered: tuple[FloatArray, FloatArray] | None = None) -> tuple[float, float]:
         """The heading nearest the goal bearing whose lane (the robot's width plus a margin)
-        is free far enough, and how far it is free."""
+        is free far enough, and how far it is free: free of what the scan sees now and of what
+        it saw lately."""
         p = self.params
         seen = scan.ranges < scan.range_max
         angles, ranges = scan.angles()[seen], scan.ranges[seen]
         xs, ys = ranges * np.cos(angles), ranges * np.sin(angles)
+        if remembered is not None:
+            xs, ys = np.concatenate([xs, remembered[0]]), np.concatenate([ys, remembered[1]])
         need = min(p.slow_distance_m, distance)
         offsets = np.linspace(-p.candidate_span_rad, p.candidate_span_rad, p.candidates)
         best: tuple[float, float] | None = None  # (heading, free)

@@ -54,6 +54,7 @@ class Simulation:
         self.enabled: set[str] = set()
         self.failed: set[str] = set()
         self.collisions: list[Collision] = []
+        self.bumped_at_s = -1.0  # when the bumper last closed on a box
         self.readings = SensorReadings()
         self._shape_names = {id(o.shape): o.id for o in self.world.obstacles.values()}
         for other in (WALL, OBSTACLE):
@@ -164,8 +165,15 @@ class Simulation:
         what = self._shape_names.get(id(other), "wall")
         point = arbiter.contact_point_set.points[0].point_a if arbiter.contact_point_set.points else \
             self.robot.body.position
-        # impact speed: the robot's velocity into the contact normal, before it is resolved
-        # (grazing a wall is not a crash; driving into a box is)
-        v = self.robot.body.velocity
-        impact = abs(v.x * arbiter.normal.x + v.y * arbiter.normal.y)
+        if what == "wall":
+            # A wall is only ever grazed (the planner keeps the robot off walls; a real one's
+            # costmap would keep it further off): the speed into the wall, before the contact
+            # is resolved, says how hard.
+            v = self.robot.body.velocity
+            impact = abs(v.x * arbiter.normal.x + v.y * arbiter.normal.y)
+        else:
+            # A box is driven into: the bumper closes, and CP3 records the robot's own speed as
+            # its base reports it; navigation is told (it stops and recovers).
+            impact = abs(self.robot.forward_speed)
+            self.bumped_at_s = self.time_s
         self.collisions.append(Collision(self.time_s, impact, what, float(point.x), float(point.y)))
