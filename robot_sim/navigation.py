@@ -11,7 +11,8 @@ move_base runs a recovery (a clearing rotation on the spot). A lidar robot's las
 the mark again (its beams pass over the low box), so nothing steers it away from an unseen box:
 it drives on, bumps again if it is still in the way, and once its recoveries are spent without
 progress (0.2 m) it gives the goal up: ABORTED. The same happens when the robot makes no
-progress for 10 s (move_base's oscillation watchdog; turtlebot's figures).
+progress for 10 s while it drives believing the way is free (move_base's oscillation watchdog;
+turtlebot's figures); manoeuvring round what its scan sees is not being stuck.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from enum import Enum
 import numpy as np
 
 from robot_sim.frames import wrap_angle
-from robot_sim.observations import FloatArray, LaserScan, Pose
+from robot_sim.observations import LaserScan, Pose
 
 
 class NavigationStatus(Enum):
@@ -53,8 +54,6 @@ class NavigationParams:
     recovery_turn_rad: float = 2 * math.pi  # rotate_recovery: a full turn on the spot
     recovery_turn_speed: float = 1.0
     max_recoveries: int = 2  # conservative and aggressive reset, each with its rotation
-    memory_s: float = 3.0  # the local costmap keeps what the scan saw this long (boxes passed)
-    memory_range_m: float = 2.0  # ... within this distance
 
 
 class WaypointFollower:
@@ -69,8 +68,6 @@ class WaypointFollower:
         self._progress: tuple[float, float, float] | None = None  # (x, y, time) last progress
         self._recovering_until = -1.0
         self.recoveries = 0
-        # obstacle points the scan saw lately, in the map frame: (stamp, xs, ys)
-        self._memory: list[tuple[float, FloatArray, FloatArray]] = []
 
     def follow(self, path: list[tuple[str, float, float]], speed_mps: float) -> None:
         """Drive through (name, x, y) waypoints in order at `speed_mps`."""
@@ -130,13 +127,14 @@ class WaypointFollower:
             self.index += 1
             return self.control(estimate, scan, now_s)
         if now_s < self._backing_until:
+            self._progress = (estimate.x, estimate.y, now_s)  # manoeuvring round what it sees
             return -p.back_up_speed_mps, 0.0, NavigationStatus.DRIVING
         bearing = wrap_angle(math.atan2(gy - estimate.y, gx - estimate.x) - estimate.theta)
         v = self.speed_mps
         if scan is not None:
-            self._remember(estimate, scan)
-            bearing, free = self._steer(bearing, scan, distance, self._remembered(estimate, scan))
+            bearing, free = self._steer(bearing, scan, distance)
             if free < p.stop_distance_m:
+                self._progress = (estimate.x, estimate.y, now_s)  # manoeuvring round what it sees
                 if self._blocked_since is None:
                     self._blocked_since = now_s
                 elif now_s - self._blocked_since >= p.blocked_patience_s:
@@ -155,44 +153,13 @@ class WaypointFollower:
             return 0.0, math.copysign(1.0, bearing), NavigationStatus.DRIVING
         return min(v, self.speed_mps), p.heading_gain * bearing, NavigationStatus.DRIVING
 
-    def _remember(self, estimate: Pose, scan: LaserScan) -> None:
-        """Keep the scan's near returns in the map frame for `memory_s` (a box the robot is
-        passing has left the scanner's view but is still there)."""
-        p = self.params
-        if self._memory and self._memory[-1][0] >= scan.stamp_s:
-            return
-        near = scan.ranges < min(scan.range_max, p.memory_range_m)
-        angles = scan.angles()[near] + estimate.theta
-        ranges = scan.ranges[near]
-        self._memory.append((scan.stamp_s, estimate.x + ranges * np.cos(angles), estimate.y + ranges * np.sin(angles)))
-        while self._memory and self._memory[0][0] < scan.stamp_s - p.memory_s:
-            self._memory.pop(0)
-
-    def _remembered(self, estimate: Pose, scan: LaserScan) -> tuple[FloatArray, FloatArray]:
-        """The remembered points in the robot's frame (x ahead, y left) that the scan does not
-        cover now: inside its view the scan itself says what is there (a costmap's clearing)."""
-        if not self._memory:
-            empty = np.zeros(0)
-            return empty, empty
-        dx = np.concatenate([m[1] for m in self._memory]) - estimate.x
-        dy = np.concatenate([m[2] for m in self._memory]) - estimate.y
-        c, s = math.cos(estimate.theta), math.sin(estimate.theta)
-        xs, ys = c * dx + s * dy, -s * dx + c * dy
-        half_view = scan.angle_increment * (len(scan.ranges) - 1) / 2
-        out_of_view = np.abs(np.arctan2(ys, xs)) > half_view
-        return xs[out_of_view], ys[out_of_view]
-
-    def _steer(self, bearing: float, scan: LaserScan, distance: float,
-               remembered: tuple[FloatArray, FloatArray] | None = None) -> tuple[float, float]:
+    def _steer(self, bearing: float, scan: LaserScan, distance: float) -> tuple[float, float]:
         """The heading nearest the goal bearing whose lane (the robot's width plus a margin)
-        is free far enough, and how far it is free: free of what the scan sees now and of what
-        it saw lately."""
+        is free far enough, and how far it is free."""
         p = self.params
         seen = scan.ranges < scan.range_max
         angles, ranges = scan.angles()[seen], scan.ranges[seen]
         xs, ys = ranges * np.cos(angles), ranges * np.sin(angles)
-        if remembered is not None:
-            xs, ys = np.concatenate([xs, remembered[0]]), np.concatenate([ys, remembered[1]])
         need = min(p.slow_distance_m, distance)
         offsets = np.linspace(-p.candidate_span_rad, p.candidate_span_rad, p.candidates)
         best: tuple[float, float] | None = None  # (heading, free)

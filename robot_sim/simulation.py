@@ -165,15 +165,10 @@ class Simulation:
         what = self._shape_names.get(id(other), "wall")
         point = arbiter.contact_point_set.points[0].point_a if arbiter.contact_point_set.points else \
             self.robot.body.position
-        if what == "wall":
-            # A wall is only ever grazed (the planner keeps the robot off walls; a real one's
-            # costmap would keep it further off): the speed into the wall, before the contact
-            # is resolved, says how hard.
-            v = self.robot.body.velocity
-            impact = abs(v.x * arbiter.normal.x + v.y * arbiter.normal.y)
-        else:
-            # A box is driven into: the bumper closes, and CP3 records the robot's own speed as
-            # its base reports it; navigation is told (it stops and recovers).
-            impact = abs(self.robot.forward_speed)
-            self.bumped_at_s = self.time_s
+        # impact speed: the robot's velocity into the contact normal, before it is resolved
+        # (grazing a wall or a box's corner is not a crash; driving into a box is)
+        v = self.robot.body.velocity
+        impact = abs(v.x * arbiter.normal.x + v.y * arbiter.normal.y)
+        if what != "wall":
+            self.bumped_at_s = self.time_s  # the bumper closed on a box: navigation is told
         self.collisions.append(Collision(self.time_s, impact, what, float(point.x), float(point.y)))
