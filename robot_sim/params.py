@@ -64,12 +64,11 @@ class CameraParams:
 class LightingParams:
     """Each ceiling light that is on adds `peak_lux` within `reach_m` metres (measured on the
     floor plan) and nothing beyond. CP3's Gazebo lights have an 8 m range at 2 m height with
-    constant attenuation; 6.5 m on the floor is where their light on the walls' markers stays
-    above the camera's threshold in CP3's corridors (the lit ones lit end to end, the three
-    dark ones dark but for their ends)."""
+    constant attenuation (7.7 m on the floor); 7 m keeps the markers of CP3's lit corridors
+    above the camera's threshold end to end, and its three dark ones dark but for their ends."""
 
     peak_lux: float = 300.0
-    reach_m: float = 6.5
+    reach_m: float = 7.0
     ambient_lux: float = 10.0
 
 
