@@ -13,9 +13,9 @@ from typing import Any
 import pytest
 
 from robot_sim.mission import traverse
+from robot_sim.observations import Pose
 from robot_sim.sensors import illuminance
 from robot_sim.simulation import Simulation
-from robot_sim.observations import Pose
 from tests.unit.test_simulation import ARUCO, KINECT_AMCL, LIDAR_AMCL, corridor
 from world_description import load_map
 from world_description.loader import CP3_LIGHT_STATE_FILE, parse_map
@@ -97,5 +97,4 @@ def test_a_lit_cp3_corridor_keeps_the_camera_localized() -> None:
             x, y = p.x + (q.x - p.x) * k / 20, p.y + (q.y - p.y) * k / 20
             assert illuminance(sim.world, x, y, False, sim.params.camera) >= sim.params.camera.min_lux
         assert traverse(world, [a, b], ARUCO, 0.35, seed=0).succeeded
-    dark = world.waypoints["l3"].position, world.waypoints["l4"].position
-    assert not traverse(world, ["l3", "l4"], ARUCO, 0.35, seed=0).succeeded, dark
+    assert not traverse(world, ["l3", "l4"], ARUCO, 0.35, seed=0).succeeded, "a dark one does not"
