@@ -149,8 +149,6 @@ class WaypointGoal:
             gain = self.follower.params.heading_gain
             omega = max(-lim.max_turn_rad_s, min(lim.max_turn_rad_s, gain * error))
             return GoalStep(0.0, omega, None, distance, "turning")
-        if status is NavigationStatus.ABORTED:
-            return self.finish(GoalOutcome.BLOCKED)
         if now_s >= self._deadline_s:
             return self.finish(GoalOutcome.TIMEOUT)
         if now_s - self._progress_s >= lim.blocked_after_s:
