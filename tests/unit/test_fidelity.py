@@ -6,19 +6,23 @@ corridor keeps the camera localized."""
 from __future__ import annotations
 
 import json
+import math
 import statistics
 from pathlib import Path
 from typing import Any
 
 import pytest
 
+from robot_sim.lighting import Lighting
 from robot_sim.mission import traverse
 from robot_sim.observations import Pose
+from robot_sim.params import LightingParams
 from robot_sim.sensors import illuminance
 from robot_sim.simulation import Simulation
 from tests.unit.test_simulation import ARUCO, KINECT_AMCL, LIDAR_AMCL, corridor
 from world_description import load_map
 from world_description.loader import CP3_LIGHT_STATE_FILE, parse_map
+from world_description.model import Light, Point
 from world_description.resources import shared_cp3_dir
 
 SEEDS = range(6)
@@ -97,4 +101,14 @@ def test_a_lit_cp3_corridor_keeps_the_camera_localized() -> None:
             x, y = p.x + (q.x - p.x) * k / 20, p.y + (q.y - p.y) * k / 20
             assert illuminance(sim.world, x, y, False, sim.params.camera) >= sim.params.camera.min_lux
         assert traverse(world, [a, b], ARUCO, 0.35, seed=0).succeeded
-    assert not traverse(world, ["l3", "l4"], ARUCO, 0.35, seed=0).succeeded, "a dark one does not"
+    for a, b in (("l3", "l4"), ("l18", "l19")):  # dark ones do not (l18-l19's markers face away
+        assert not traverse(world, [a, b], ARUCO, 0.35, seed=0).succeeded  # from the lit corridor)
+
+
+def test_a_light_behind_a_surface_does_not_light_its_face() -> None:
+    params = LightingParams()
+    lighting = Lighting((Light("l", Point(0.0, 0.0)),), params)
+    assert lighting.lux(3.0, 0.0) == params.ambient_lux + params.peak_lux
+    assert lighting.lux(3.0, 0.0, facing_rad=math.pi) == params.ambient_lux + params.peak_lux  # faces it
+    assert lighting.lux(3.0, 0.0, facing_rad=0.0) == params.ambient_lux  # its back to the light
+    assert lighting.lux(params.reach_m + 0.1, 0.0) == params.ambient_lux  # beyond its reach
