@@ -100,7 +100,8 @@ def test_ctrl_c_exits_130_with_one_line_and_whole_rows(tmp_path: Path) -> None:
     _wait_for_rows(folder / RUNS_FILE, 1, process)
     _, err = interrupt_group(process, timeout_s=20)
     assert process.returncode == 130
-    lines = [line for line in err.splitlines() if not line.startswith(("planner sweep on", "coadapt evaluate planner:"))]
+    progress = ("planner sweep on", "coadapt evaluate planner:")
+    lines = [line for line in err.splitlines() if not line.startswith(progress)]
     assert lines == ["coadapt evaluate: interrupted"]
     data = (folder / RUNS_FILE).read_bytes()
     assert data.endswith(b"\n") and len(load_rows(folder / RUNS_FILE)) == data.count(b"\n") - 1
