@@ -12,27 +12,23 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from adaptation_manager.errors import InvalidInputError
 from adaptation_manager.knowledge.architecture import Configuration, find_configuration, load_style
 from adaptation_manager.planning.configuration_synthesis import synthesize
-from evaluation.calibration.campaign import Cell, CellJob, CellResult, run_campaign
 from evaluation.calibration.comparison import Comparison, Measured, compare
 from evaluation.calibration.map_output import PROJECT_FORMAT, calibrated_map, map_bytes
-from evaluation.calibration.progress_file import (
-    make_header,
-    open_progress,
-    progress_path,
-    refuse_unfinished,
-    simulator_fingerprint,
-)
-from evaluation.calibration.report import markdown, scatter_png
 from evaluation.machine import cpu_model
 from evaluation.progress_bar import ProgressBar
 from world_description import MapError, WorldMap, load_map
 from world_description.input_files import MAX_MAP_BYTES, read_json
 from world_description.output_files import check_output_dir, check_output_file, write_atomically
 from world_description.resources import default_map_path, shared_cp3_dir
+
+if TYPE_CHECKING:  # the campaign brings process pools and the simulator: imported when it runs,
+    # since the parser (and so this module) is built for every command, `coadapt plan` too
+    from evaluation.calibration.campaign import Cell, CellResult
 
 MAX_TRIALS = 1000
 MAX_SEED = 2**32 - 1
@@ -74,6 +70,9 @@ class Calibration:
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
+    from evaluation.calibration.campaign import CellJob, run_campaign
+    from evaluation.calibration.progress_file import make_header, open_progress, progress_path, simulator_fingerprint
+
     calib = _check(args)
     header = make_header(hashlib.sha256(calib.map_path.read_bytes()).hexdigest(), args.trials, args.seed,
                          simulator_fingerprint())
@@ -111,6 +110,9 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> Calibration:
+    from evaluation.calibration.campaign import Cell
+    from evaluation.calibration.progress_file import progress_path, refuse_unfinished
+
     """Every input and output checked before any simulation."""
     style = load_style()
     configurations = synthesize(style)
@@ -173,6 +175,8 @@ def _measured(results: list[CellResult]) -> dict[tuple[frozenset[str], str], Mea
 def _report(calib: Calibration, args: argparse.Namespace,
             results: list[CellResult]) -> tuple[Comparison, dict[Path, bytes]]:
     """The comparison, and the markdown page and PNG to write (rendered before anything is written)."""
+    from evaluation.calibration.report import markdown, scatter_png
+
     assert calib.report_dir is not None
     slow = {c.id for c in calib.configurations if abs(c.speed_mps - 0.35) < 1e-9}
     comparison = compare(_measured(results), calib.world.statistics, slow)
