@@ -45,7 +45,8 @@ def check_output_dir(path: Path, option: str) -> None:
 
 def write_atomically(path: Path, data: bytes, option: str) -> None:
     """Write `data` to `path` through a temporary file beside it, renamed into place; on any
-    failure the temporary file is removed and OutputPathError names the path."""
+    failure the temporary file is removed and OutputPathError names the path. The file gets the
+    mode a plain `open` would give (0666 less the umask), not mkstemp's private 0600."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -54,6 +55,7 @@ def write_atomically(path: Path, data: bytes, option: str) -> None:
     try:
         with os.fdopen(fd, "wb") as stream:
             stream.write(data)
+            os.fchmod(stream.fileno(), 0o666 & ~_umask())
         os.replace(temporary, path)
     except BaseException as exc:
         with contextlib.suppress(OSError):
@@ -61,6 +63,12 @@ def write_atomically(path: Path, data: bytes, option: str) -> None:
         if isinstance(exc, OSError):
             raise OutputPathError(f"{option}: cannot write {path}: {exc.strerror or exc}") from None
         raise
+
+
+def _umask() -> int:
+    mask = os.umask(0)  # the only way to read it is to set it
+    os.umask(mask)
+    return mask
 
 
 def _check_name(path: Path, option: str) -> None:
