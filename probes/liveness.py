@@ -1,10 +1,8 @@
 """Liveness and lifecycle state of the watched nodes, from their heartbeats and lifecycle
 transition events: `unconfigured|inactive|active|finalized|offline` per node.
 
-- A node is `offline` when the DDS liveliness of its heartbeat writer lapses (the middleware
-  asserts it from its own threads; a SIGKILLed process stops asserting and is known gone one
-  lease, 0.4 s, later), when no beat came for `timeout_s` of steady wall time (a process
-  alive to DDS whose Python hangs), when it says
+- A node is `offline` when no beat came for `timeout_s` of steady wall time (a SIGKILLed
+  process sends nothing more; DDS itself would notice only after its 20 s lease), when it says
   goodbye (`dying` beats of a clean stop), or when it was never heard from within
   `startup_grace_s` of the monitor's start (it did not come up). `finalized` is reported as
   its own state and counts as offline too (`is_offline`): a lifecycle node that shut down
@@ -162,16 +160,6 @@ class LivenessMonitor:
         if label is None or not node.state or node.state == OFFLINE:
             return []  # passing, or a node not (yet, or no longer) heard beating: its beats will tell
         return self._judge(node, label, at, f"transition to {label}")
-
-    def on_liveliness_lost(self, node_fully_qualified: str, alive_writers: int, at: Instant) -> list[Observation]:
-        """The DDS liveliness of the node's heartbeat writers changed and `alive_writers` are
-        left: none left is the process gone. A restarted node whose new writer is already alive
-        keeps beating, so only the last writer's lapse counts; a node that comes back beats."""
-        node = self._nodes.get(node_name(node_fully_qualified))
-        if node is None or alive_writers > 0 or node.last_heard_s is None or node.state == OFFLINE:
-            return []
-        return self._judge(node, OFFLINE, at, "its heartbeat's DDS liveliness lapsed (the process is gone)",
-                           value=at.steady_s - node.last_heard_s)
 
     def check(self, at: Instant) -> list[Observation]:
         """Run on a steady timer: nodes silent for the timeout, or never heard, go offline."""

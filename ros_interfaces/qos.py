@@ -8,27 +8,14 @@ every subscriber (simulator, components, probes, manager, their tests) picks the
 - clock: reliable, keep the last 10 (rclpy's TimeSource subscribes best effort, which matches);
 - latched (building lights, execution and mission status): reliable, transient local, keep the
   last 1, so a node that starts (or restarts) late still gets the current value;
-- heartbeats: best effort, keep the last 20 (a lost beat is replaced by the next one), with
-  DDS liveliness `automatic` and a 0.4 s lease: the middleware's own threads (C++, not Python)
-  assert the writer alive, so a SIGKILLed process is known gone 0.4 s after it died, even when
-  a starved Python process would have missed beats;
+- heartbeats: best effort, keep the last 20 (a lost beat is replaced by the next one);
 - tf: as tf2_ros' broadcasters: /tf reliable, keep the last 100; /tf_static reliable,
   transient local, keep the last 1 (a late listener still gets the fixed frames).
 """
 
 from __future__ import annotations
 
-from rclpy.duration import Duration
-from rclpy.qos import (
-    DurabilityPolicy,
-    HistoryPolicy,
-    LivelinessPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-    qos_profile_sensor_data,
-)
-
-HEARTBEAT_LEASE_S = 0.4  # a heartbeat writer not asserted alive for this long has lost its liveliness
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 
 def sensor_data_qos() -> QoSProfile:
@@ -72,5 +59,4 @@ def latched_qos() -> QoSProfile:
 
 def heartbeat_qos() -> QoSProfile:
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=20, reliability=ReliabilityPolicy.BEST_EFFORT,
-                      durability=DurabilityPolicy.VOLATILE, liveliness=LivelinessPolicy.AUTOMATIC,
-                      liveliness_lease_duration=Duration(nanoseconds=round(HEARTBEAT_LEASE_S * 1e9)))
+                      durability=DurabilityPolicy.VOLATILE)

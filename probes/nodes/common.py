@@ -3,8 +3,7 @@ heartbeat, typed parameters refused by name, bad messages logged and dropped, an
 components' lifecycle states (for the probes that judge something only while it is active).
 
 Topics: publishes `observations` (coadapt_msgs/Observation, state_qos) and `heartbeat`;
-`ComponentWatch` subscribes `heartbeat` (heartbeat_qos, with its DDS liveliness events) and
-`<component>/transition_event`.
+`ComponentWatch` subscribes `heartbeat` (heartbeat_qos) and `<component>/transition_event`.
 """
 
 from __future__ import annotations
@@ -18,7 +17,6 @@ from coadapt_msgs.msg import Heartbeat
 from coadapt_msgs.msg import Observation as ObservationMsg
 from lifecycle_msgs.msg import TransitionEvent
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException, ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -144,8 +142,7 @@ class ComponentWatch:
         except ValueError as exc:
             raise StartupError(str(exc)) from None
         for name in self.monitor.watched:
-            node.create_subscription(Heartbeat, heartbeat_topic(name), self._on_beat, heartbeat_qos(),
-                                     event_callbacks=SubscriptionEventCallbacks(liveliness=self._on_liveliness(name)))
+            node.create_subscription(Heartbeat, heartbeat_topic(name), self._on_beat, heartbeat_qos())
             node.create_subscription(TransitionEvent, f"{name}/transition_event", self._on_event(name),
                                      transition_event_qos())
         node.create_timer(LIVENESS_CHECK_PERIOD_S, self._check, clock=steady_clock())
@@ -158,12 +155,6 @@ class ComponentWatch:
 
     def _on_beat(self, msg: Heartbeat) -> None:
         self._tell(self.monitor.on_beat(beat_of(msg), self.instant()))
-
-    def _on_liveliness(self, name: str) -> Callable[[Any], None]:
-        def on_liveliness(status: Any) -> None:  # rmw's QoSLivelinessChangedInfo
-            if int(status.alive_count_change) < 0:
-                self._tell(self.monitor.on_liveliness_lost(name, int(status.alive_count), self.instant()))
-        return on_liveliness
 
     def _on_event(self, name: str) -> Callable[[TransitionEvent], None]:
         def on_event(msg: TransitionEvent) -> None:

@@ -1,6 +1,5 @@
 """`liveness_probe`: the watched nodes' liveness and lifecycle state as `component` observations
-(probes.liveness): a SIGKILLed process is offline when the DDS liveliness of its heartbeat lapses
-(0.4 s after it died), or at the latest timeout_s + 0.1 s after its last beat.
+(probes.liveness): a SIGKILLed process is offline within timeout_s + 0.1 s of its last beat.
 
 Parameters: `watched` (string array: node names), `timeout_s` (1.0: silence before offline,
 steady wall time), `startup_grace_s` (20.0: how long a node may take to send its first beat;

@@ -157,16 +157,3 @@ def test_a_late_beat_of_a_replaced_instance_does_not_bring_it_back() -> None:
     monitor.on_beat(beat(instance="i2", sent_s=0.5), at(0.5))
     assert monitor.on_beat(beat(instance="i1", sent_s=0.45), at(0.6)) == []
     assert [o.items for o in monitor.current()] == [("i2",)]
-
-
-def test_a_lapsed_dds_liveliness_is_offline_at_once_and_only_for_the_last_writer() -> None:
-    monitor = LivenessMonitor(["amcl"], started_s=0.0, timeout_s=1.0)
-    assert monitor.on_liveliness_lost("/amcl", alive_writers=0, at=at(0.05)) == []  # never heard: nothing to lose
-    monitor.on_beat(beat(instance="i1", state_id=3, label="active"), at(0.1))
-    assert monitor.on_liveliness_lost("/amcl", alive_writers=1, at=at(0.3)) == []  # a restart's new writer lives
-    [gone] = monitor.on_liveliness_lost("/amcl", alive_writers=0, at=at(0.5, sim_s=3.0))
-    assert (gone.state, gone.stamp_ns) == (OFFLINE, 3 * S)
-    assert gone.value == pytest.approx(0.4)
-    assert monitor.check(at(2.0)) == []  # already offline: the timeout says nothing more
-    [back] = monitor.on_beat(beat(instance="i2", state_id=3, label="active", sent_s=2.1), at(2.1))
-    assert back.state == ACTIVE
