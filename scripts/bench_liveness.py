@@ -2,9 +2,8 @@
 it is `offline`, over real processes and DDS. Starts the probes' process, then N component
 processes one after the other (a real lifecycle node with a heartbeat); each is killed at a
 random moment once the probe has seen it, and the wall time from the kill to the `offline`
-observation arriving here is its detection latency. Target: every one within 2 s (the
-heartbeat's DDS liveliness lease is 0.4 s, the beat timeout 1 s). Exit 1 when the target is
-missed.
+observation arriving here is its detection latency. Target: every one within 2 s (the beat
+timeout is 1 s). Exit 1 when the target is missed.
 
     .venv/bin/python scripts/bench_liveness.py [--count N] [--seed S] [--json]
 """
