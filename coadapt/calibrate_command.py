@@ -1,24 +1,31 @@
 """`coadapt calibrate`: learn the map's edge statistics from our own simulator (every edge in
 every configuration, N seeded trials each, on a process pool, resumable), write them as a map
 the planner plans on, and, for a map that carries measured statistics (CP3's, CMU's), compare
-ours with them in a markdown page and a scatter PNG."""
+ours with them in a markdown page and a scatter PNG. Imported only when the command runs; its
+options are `coadapt/calibrate_options.py`, which the parser of every command loads."""
 
 from __future__ import annotations
 
 import argparse
 import hashlib
-import os
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from adaptation_manager.errors import InvalidInputError
 from adaptation_manager.knowledge.architecture import Configuration, find_configuration, load_style
 from adaptation_manager.planning.configuration_synthesis import synthesize
+from evaluation.calibration.campaign import Cell, CellJob, CellResult, run_campaign
 from evaluation.calibration.comparison import Comparison, Measured, compare
 from evaluation.calibration.map_output import PROJECT_FORMAT, calibrated_map, map_bytes
+from evaluation.calibration.progress_file import (
+    make_header,
+    open_progress,
+    progress_path,
+    refuse_unfinished,
+    simulator_fingerprint,
+)
+from evaluation.calibration.report import markdown, scatter_png
 from evaluation.machine import cpu_model
 from evaluation.progress_bar import ProgressBar
 from world_description import MapError, WorldMap, load_map
@@ -26,34 +33,11 @@ from world_description.input_files import MAX_MAP_BYTES, read_json
 from world_description.output_files import check_output_dir, check_output_file, write_atomically
 from world_description.resources import default_map_path, shared_cp3_dir
 
-if TYPE_CHECKING:  # the campaign brings process pools and the simulator: imported when it runs,
-    # since the parser (and so this module) is built for every command, `coadapt plan` too
-    from evaluation.calibration.campaign import Cell, CellResult
-
 MAX_TRIALS = 1000
 MAX_SEED = 2**32 - 1
 MAX_JOBS = 256
 COST_TRIALS, COST_JOBS = 10, 2  # the full calibration whose cost the summary estimates
 CHECKOUT = Path(__file__).resolve().parent.parent
-
-
-def add_arguments(parser: argparse.ArgumentParser, integer: Callable[[str], int]) -> None:
-    """The options; `integer` is the CLI's integer type (range checked here, one line each)."""
-    parser.add_argument("--map", type=Path, help="map file (project or CP3 format); default: the shipped building")
-    parser.add_argument("--trials", type=integer, default=10, help="trials per edge and configuration (default 10)")
-    parser.add_argument("--configs", nargs="+", default=[], metavar="ID",
-                        help="configurations to measure, e.g. amcl-kinect-35 (default: every legal one)")
-    parser.add_argument("--edges", nargs="+", default=[], metavar="A-B", help="edges to measure (default: all)")
-    parser.add_argument("--jobs", type=integer, default=os.cpu_count() or 1, metavar="J",
-                        help="worker processes (default: the number of cores)")
-    parser.add_argument("--seed", type=integer, default=0)
-    parser.add_argument("--resume", action="store_true",
-                        help="continue the calibration recorded in the progress file beside --out")
-    parser.add_argument("--report", type=Path, metavar="DIR",
-                        help="where the comparison with the map's own statistics goes (default for the CP3 map "
-                             "with the shared CP3 data present: the checkout's docs/)")
-    parser.add_argument("--no-report", action="store_true", help="write no comparison")
-    parser.add_argument("--out", type=Path, required=True, metavar="FILE", help="the calibrated map (JSON)")
 
 
 @dataclass(frozen=True)
@@ -70,9 +54,6 @@ class Calibration:
 
 
 def run_calibrate(args: argparse.Namespace) -> int:
-    from evaluation.calibration.campaign import CellJob, run_campaign
-    from evaluation.calibration.progress_file import make_header, open_progress, progress_path, simulator_fingerprint
-
     calib = _check(args)
     header = make_header(hashlib.sha256(calib.map_path.read_bytes()).hexdigest(), args.trials, args.seed,
                          simulator_fingerprint())
@@ -110,9 +91,6 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
 
 def _check(args: argparse.Namespace) -> Calibration:
-    from evaluation.calibration.campaign import Cell
-    from evaluation.calibration.progress_file import progress_path, refuse_unfinished
-
     """Every input and output checked before any simulation."""
     style = load_style()
     configurations = synthesize(style)
@@ -175,8 +153,6 @@ def _measured(results: list[CellResult]) -> dict[tuple[frozenset[str], str], Mea
 def _report(calib: Calibration, args: argparse.Namespace,
             results: list[CellResult]) -> tuple[Comparison, dict[Path, bytes]]:
     """The comparison, and the markdown page and PNG to write (rendered before anything is written)."""
-    from evaluation.calibration.report import markdown, scatter_png
-
     assert calib.report_dir is not None
     slow = {c.id for c in calib.configurations if abs(c.speed_mps - 0.35) < 1e-9}
     comparison = compare(_measured(results), calib.world.statistics, slow)

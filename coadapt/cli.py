@@ -155,7 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
                       help="write the edge's measured statistics as a map 'statistics' entry (JSON)")
     trav.add_argument("--json", action="store_true")
 
-    from coadapt.calibrate_command import add_arguments as calibrate_arguments
+    from coadapt.calibrate_options import add_arguments as calibrate_arguments
     calibrate_arguments(sub.add_parser("calibrate", help="learn the map's edge statistics from the simulator "
                                                          "(every edge and configuration, N trials)"), integer)
 

@@ -18,6 +18,8 @@ NOT_FOR_A_PLAN = (
     "coadapt.bench",
     "coadapt.demo",
     "coadapt.traverse",
+    "coadapt.calibrate_command",  # ~40 ms; the parser needs only coadapt.calibrate_options
+    "evaluation",
     "robot_sim",
     "pymunk",
     "matplotlib",
