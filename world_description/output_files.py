@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import secrets
 import stat
 import tempfile
 from pathlib import Path
@@ -46,16 +47,16 @@ def check_output_dir(path: Path, option: str) -> None:
 def write_atomically(path: Path, data: bytes, option: str) -> None:
     """Write `data` to `path` through a temporary file beside it, renamed into place; on any
     failure the temporary file is removed and OutputPathError names the path. The file gets the
-    mode a plain `open` would give (0666 less the umask), not mkstemp's private 0600."""
+    mode a plain `open` would give (0666 less the umask, applied by the kernel), not mkstemp's
+    private 0600."""
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        fd, temporary = _create_temporary(path)
     except OSError as exc:
         raise OutputPathError(f"{option}: cannot write {path}: {exc.strerror or exc}") from None
     try:
         with os.fdopen(fd, "wb") as stream:
             stream.write(data)
-            os.fchmod(stream.fileno(), 0o666 & ~_umask())
         os.replace(temporary, path)
     except BaseException as exc:
         with contextlib.suppress(OSError):
@@ -65,10 +66,14 @@ def write_atomically(path: Path, data: bytes, option: str) -> None:
         raise
 
 
-def _umask() -> int:
-    mask = os.umask(0)  # the only way to read it is to set it
-    os.umask(mask)
-    return mask
+def _create_temporary(path: Path) -> tuple[int, str]:
+    """A new file beside `path` under a name no one else has, open for writing."""
+    while True:
+        temporary = str(path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp")
+        try:
+            return os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), temporary
+        except FileExistsError:
+            continue
 
 
 def _check_name(path: Path, option: str) -> None:
