@@ -13,6 +13,14 @@ from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from adaptation_manager.analysis.triggers import (
+    COMPONENT_OFFLINE,
+    DARK_AHEAD,
+    INSTRUCTION_FAILED,
+    LOCALIZATION_LOST,
+    LOW_BATTERY,
+    OBSTACLE,
+)
 from coadapt.perturbation_syntax import PerturbationSpec, ScheduledPerturbation
 
 # The robot counts as at its target when its true position is this close (metres): the CP3
@@ -190,11 +198,11 @@ def position_at(trajectory: Sequence[PoseSample], t: float) -> PoseSample | None
 # The triggers each kind of perturbation can set off: a collision in a doorway after the lights
 # went out is not the lights' doing, and its latency is not theirs.
 ANSWERS = {
-    "lights_off": frozenset({"dark_ahead", "localization_lost"}),
-    "sensor_fail": frozenset({"component_offline", "localization_lost", "instruction_failed"}),
-    "node_kill": frozenset({"component_offline", "localization_lost", "instruction_failed"}),
-    "obstacle_place": frozenset({"obstacle", "instruction_failed"}),
-    "battery_set": frozenset({"low_battery"}),
+    "lights_off": frozenset({DARK_AHEAD, LOCALIZATION_LOST}),
+    "sensor_fail": frozenset({COMPONENT_OFFLINE, LOCALIZATION_LOST, INSTRUCTION_FAILED}),
+    "node_kill": frozenset({COMPONENT_OFFLINE, LOCALIZATION_LOST, INSTRUCTION_FAILED}),
+    "obstacle_place": frozenset({OBSTACLE, INSTRUCTION_FAILED}),
+    "battery_set": frozenset({LOW_BATTERY}),
 }
 
 
