@@ -36,7 +36,6 @@ from coadapt_msgs.msg import (
     PerturbationEvent,
 )
 from geometry_msgs.msg import PoseStamped
-from rclpy.action import ActionClient
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
 from rclpy.context import Context
@@ -61,6 +60,7 @@ from coadapt.perturbation_syntax import PerturbationSpec
 from coadapt.run_setup import InstructionPlan
 from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V
 from ros_interfaces import qos
+from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.heartbeat import heartbeat_topic
 
 TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
@@ -138,7 +138,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self._unanswered_since: float | None = None
         self._resends = 0
         if instructions is not None:
-            self.executor_client = ActionClient(self, ExecuteInstructions, "execute_instructions")
+            self.executor_client = OrderedActionClient(self, ExecuteInstructions, "execute_instructions")
             self._server_timer = self.create_timer(SERVER_CHECK_PERIOD_S, self._send_when_ready,
                                                    clock=RclClock(clock_type=ClockType.STEADY_TIME))
 

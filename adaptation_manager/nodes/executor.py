@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 from coadapt_msgs.action import ExecuteInstructions, GoToWaypoint
@@ -45,7 +45,7 @@ from lifecycle_msgs.srv import ChangeState, GetState
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType, ParameterValue
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.srv import SetParameters
-from rclpy.action import ActionClient, ActionServer, CancelResponse, GoalResponse
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidHandle
@@ -73,6 +73,7 @@ from adaptation_manager.execution.graph_errors import InstructionGraphError
 from adaptation_manager.execution.graph_files import GraphGoal
 from adaptation_manager.execution.lifecycle import DONE, OFFLINE, WAIT, next_transition
 from adaptation_manager.knowledge.architecture import ArchitecturalStyle, load_style
+from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.heartbeat import HeartbeatPublisher, heartbeat_topic
 from ros_interfaces.node_main import StartupError, run_node
 from ros_interfaces.qos import event_qos, heartbeat_qos, latched_qos
@@ -190,16 +191,9 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             self.create_client(ChangeState, f"{self.navigation}/change_state", callback_group=self._client_group))
         self._speed_client = self.create_client(SetParameters, f"{self.navigation}/set_parameters",
                                                 callback_group=self._client_group)
-        # rclpy 7.1.6's ActionClient records a request's sequence number only after sending it,
-        # without a lock: a reply another thread takes in between is dropped ("Ignoring
-        # unexpected goal response"). So the client has its own exclusive group, and every
-        # request to it is sent from a callback of that group (_navigation_request).
-        self._navigation_group = MutuallyExclusiveCallbackGroup()
-        self._navigate = ActionClient(self, GoToWaypoint, "navigate_to_waypoint",
-                                      callback_group=self._navigation_group)
-        self._navigation_queue: list[tuple[Callable[[], Any], _Gate]] = []
-        self._navigation_wakeup = self.create_guard_condition(self._send_navigation_requests,
-                                                              callback_group=self._navigation_group)
+        # its own exclusive group: navigation's replies do not wait behind the runs' coroutines
+        self._navigate = OrderedActionClient(self, GoToWaypoint, "navigate_to_waypoint",
+                                             callback_group=MutuallyExclusiveCallbackGroup())
         namespace = self.get_namespace().rstrip("/")
         self._navigation_fqn = self.navigation if self.navigation.startswith("/") else f"{namespace}/{self.navigation}"
         self._navigation_beat: float | None = None
@@ -461,7 +455,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         await self._until_ready(run, self._navigate.server_is_ready, "navigate_to_waypoint",
                                 self.navigation_timeout_s)
         goal = GoToWaypoint.Goal(waypoint=move.waypoint, x=move.x, y=move.y, heading=move.heading)
-        sent = await self._navigation_request(lambda: self._navigate.send_goal_async(goal))
+        sent = self._navigate.send_goal_async(goal)
         waited = await self._wait(run, sent, self.navigation_timeout_s)
         if waited != "done":
             sent.add_done_callback(self._cancel_late_goal)
@@ -476,7 +470,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
     async def _follow(self, run: _Run, move: MoveTo, handle: Any) -> str:
         """Wait for navigation to finish the goal, cancelling it if the run stops or
         navigation stops beating."""
-        result = await self._navigation_request(handle.get_result_async)
+        result = handle.get_result_async()
         move_started = time.monotonic()
         while True:
             waited = await self._wait(run, result, WATCH_S)
@@ -490,7 +484,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             silent = time.monotonic() - beat > NAVIGATION_SILENCE_S if beat is not None \
                 else time.monotonic() - move_started > NAVIGATION_UNHEARD_S
             if silent:
-                await self._navigation_request(handle.cancel_goal_async)  # should it come back
+                handle.cancel_goal_async()  # should it come back
                 raise _StepFailed(f"{self.navigation} stopped beating during the move")
         outcome = result.result().result
         if not outcome.arrived:
@@ -501,7 +495,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
 
     async def _cancel_navigation(self, handle: Any, result: Future) -> None:
         """Cancel the navigation goal and wait (bounded) for navigation to say it stopped."""
-        cancelled = await self._navigation_request(handle.cancel_goal_async)
+        cancelled = handle.cancel_goal_async()
         await self._wait(None, cancelled, self.navigation_timeout_s)
         if await self._wait(None, result, self.navigation_timeout_s) != "done":
             self.get_logger().warning("navigation did not confirm the cancelled goal")
@@ -510,30 +504,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         """A goal accepted after its run stopped waiting for it: cancel it."""
         handle = sent.result()
         if handle is not None and handle.accepted:
-            with self._lock:
-                self._navigation_queue.append((handle.cancel_goal_async, _Gate(self)))
-            self._navigation_wakeup.trigger()
-
-    async def _navigation_request(self, send: Callable[[], Any]) -> Any:
-        """`send()` (a request to the navigation action client) run in the client's own callback
-        group; the future it returned."""
-        gate = _Gate(self)
-        with self._lock:
-            self._navigation_queue.append((send, gate))
-        self._navigation_wakeup.trigger()
-        sent = await gate.future
-        if isinstance(sent, Exception):
-            raise sent
-        return sent
-
-    def _send_navigation_requests(self) -> None:
-        with self._lock:
-            queue, self._navigation_queue = self._navigation_queue, []
-        for send, gate in queue:
-            try:
-                gate.open(send())
-            except Exception as exc:  # handed to the waiting run, which fails with it
-                gate.open(exc)
+            handle.cancel_goal_async()
 
     def _on_heartbeat(self, beat: Heartbeat) -> None:
         if beat.node == self._navigation_fqn and not beat.dying:

@@ -28,7 +28,6 @@ from builtin_interfaces.msg import Time
 from coadapt_msgs.action import ExecuteInstructions
 from coadapt_msgs.msg import AdaptationEvent, Edge, ExecutionStatus, Instruction, MissionStatus, Observation
 from coadapt_msgs.srv import PlanMission
-from rclpy.action import ActionClient
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -56,6 +55,7 @@ from adaptation_manager.knowledge.utility import load_profiles
 from adaptation_manager.knowledge.world import load_world
 from adaptation_manager.planning.configuration_synthesis import synthesize
 from adaptation_manager.planning.service import ERROR, InstructionRecord, PlanAnswer, PlanQuery, consumed_from_json
+from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.heartbeat import HeartbeatPublisher
 from ros_interfaces.node_main import StartupError, run_node
 from ros_interfaces.qos import latched_qos, state_qos
@@ -139,7 +139,8 @@ class ManagerNode(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.status_pub = self.create_publisher(MissionStatus, "mission/status", latched_qos())
         self.adaptation_pub = self.create_publisher(AdaptationEvent, "adaptations", state_qos())
         self.planner = self.create_client(PlanMission, "plan_mission", callback_group=group)
-        self.executor_client = ActionClient(self, ExecuteInstructions, "execute_instructions", callback_group=group)
+        self.executor_client = OrderedActionClient(self, ExecuteInstructions, "execute_instructions",
+                                                   callback_group=group)
         self.create_subscription(Observation, "observations", self._on_observation, state_qos(), callback_group=group)
         self.create_subscription(ExecutionStatus, "execution/status", self._on_execution_status, latched_qos(),
                                  callback_group=group)

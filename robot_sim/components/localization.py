@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from coadapt_msgs.msg import MarkerDetectionArray
@@ -196,7 +196,16 @@ class LocalizationComponent(ManagedComponent):
     # ---- inputs -----------------------------------------------------------------------------------
 
     def _on_odom(self, msg: Odometry) -> None:
+        first = self._odom is None
         self._odom = odometry_pose(msg)
+        if first:
+            # poses heard before any odometry are carried forward from here on
+            self._latest = self._anchored(self._latest)
+            self._initialpose = self._anchored(self._initialpose)
+            self.get_logger().info("odometry heard: ready to localize")
+
+    def _anchored(self, known: _Known | None) -> _Known | None:
+        return replace(known, odom=self._odom) if known is not None and known.odom is None else known
 
     def _on_scan(self, msg: LaserScanMsg) -> None:
         self._scan = scan_of(msg)

@@ -100,6 +100,12 @@ class ExecutorStandIn:
         """Let every held goal run out, so the test's executor threads can be joined."""
         self.released.set()
 
-    def plan_ids(self) -> list[str]:
+    def plans(self) -> list[Goal]:
+        """One goal per plan id, in the order the plans first came: the manager sends a goal
+        again when its answer is slow to come, and the copy that arrived last is the one run."""
         with self._lock:
-            return [g.plan_id for g in self.goals]
+            latest = {g.plan_id: g for g in self.goals}
+        return list(latest.values())
+
+    def plan_ids(self) -> list[str]:
+        return [g.plan_id for g in self.plans()]

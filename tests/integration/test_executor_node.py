@@ -16,7 +16,6 @@ from coadapt_msgs.action import ExecuteInstructions
 from coadapt_msgs.msg import ExecutionStatus
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
-from rclpy.action import ActionClient
 from rclpy.context import Context
 from std_msgs.msg import Bool, Float64
 
@@ -24,6 +23,7 @@ from adaptation_manager.execution.graph_check import VertexSpec
 from adaptation_manager.execution.graph_files import GraphGoal, goal_of_graph
 from adaptation_manager.execution.instruction_graph import build_instruction_graph
 from adaptation_manager.nodes.executor import goal_message
+from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.qos import event_qos, latched_qos
 from tests.integration.component_stub_node import transitions
 from tests.integration.navigation_stub_node import endings, goals
@@ -47,35 +47,14 @@ class Robot:
         self.status: list[Any] = []
         self.reconfiguring: list[bool] = []
         self.deadlines: list[float] = []
-        self.calls: list[Callable[[], None]] = []
-        self.wakeup = node.create_guard_condition(self._run_calls)
-        self.client = ActionClient(node, ExecuteInstructions, "execute_instructions",
-                                   feedback_sub_qos_profile=event_qos())
+        self.client = OrderedActionClient(node, ExecuteInstructions, "execute_instructions",
+                                          feedback_sub_qos_profile=event_qos())
         self.get_state = {c: node.create_client(GetState, f"{c}/get_state") for c in components}
         self.change_state = {c: node.create_client(ChangeState, f"{c}/change_state") for c in components}
         node.create_subscription(ExecutionStatus, "execution/status", self._keep(self.status), latched_qos())
         node.create_subscription(Bool, "reconfiguring", lambda m: self._keep(self.reconfiguring)(m.data),
                                  latched_qos())
         node.create_subscription(Float64, "deadline", lambda m: self._keep(self.deadlines)(m.data), latched_qos())
-
-    def on_spinner(self, request: Callable[[], Any]) -> Any:
-        """`request()` (a call on the action client) run by the spinner's thread, the one that
-        takes the replies: rclpy's ActionClient records a request's sequence number after
-        sending it, without a lock, and drops a reply taken in between by another thread."""
-        done = threading.Event()
-        returned: list[Any] = []
-
-        def call() -> None:
-            returned.append(request())
-            done.set()
-        self.calls.append(call)
-        self.wakeup.trigger()
-        assert done.wait(TIMEOUT_S), "the spinner did not run the call"
-        return returned[0]
-
-    def _run_calls(self) -> None:
-        while self.calls:
-            self.calls.pop(0)()
 
     def _keep(self, into: list[Any]) -> Callable[[Any], None]:
         def keep(item: Any) -> None:
@@ -104,7 +83,7 @@ class Robot:
         def on_feedback(message: Any) -> None:
             with self.lock:
                 self.feedback.setdefault(bytes(message.goal_id.uuid), []).append(message.feedback)
-        sent = self.on_spinner(lambda: self.client.send_goal_async(goal_message(goal), feedback_callback=on_feedback))
+        sent = self.client.send_goal_async(goal_message(goal), feedback_callback=on_feedback)
         if timeout_s is not None and not wait_until(sent.done, timeout_s):
             return None
         assert wait_until(sent.done, TIMEOUT_S), self.ros.logs()
@@ -113,7 +92,7 @@ class Robot:
         return handle
 
     def result(self, handle: Any) -> Any:
-        future = self.on_spinner(handle.get_result_async)
+        future = handle.get_result_async()
         assert wait_until(future.done, TIMEOUT_S), self.ros.logs()
         return future.result().result
 
@@ -295,7 +274,7 @@ def test_a_new_plan_preempts_the_running_one_and_cancel_stops_it(
 
     third = robot.send(GraphGoal("third", vertices(("MoveAbsH", 7, 0, 0.24, 0, "far_3"))))
     assert robot.navigation.wait_for_output("GOAL far_3", TIMEOUT_S)
-    cancel = robot.on_spinner(third.cancel_goal_async)
+    cancel = third.cancel_goal_async()
     assert wait_until(cancel.done, TIMEOUT_S)
     result = robot.result(third)
     assert (result.outcome, result.last_completed_vertex) == ("canceled", 0)

@@ -25,6 +25,7 @@ from sensor_msgs.msg import LaserScan
 
 from robot_sim.ros_conversions import time_ns
 from ros_interfaces import qos as ros_qos
+from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.conventions import LOST_VARIANCE_M2
 from tests.integration.robot_parts import Lifecycle, activate, start_component
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
@@ -86,11 +87,11 @@ def wait_for(future: Any, what: str, timeout: float = TIMEOUT_S) -> Any:
     return future.result()
 
 
-def ask(spinner: Spinner, request: Callable[[], Any], what: str, timeout: float = TIMEOUT_S) -> Any:
-    """The answer to an action request made in the spinner's thread: rclpy 7.1.6's ActionClient
-    registers a request only after sending it, so an answer the spinner thread takes meanwhile
-    (a rejection comes back in milliseconds) would be dropped and the request never answered."""
-    return wait_for(wait_for(spinner.executor.create_task(request), what), what, timeout)
+def ask(request: Callable[[], Any], what: str, timeout: float = TIMEOUT_S) -> Any:
+    """The answer to an action request of an OrderedActionClient (rclpy's own drops an answer
+    the spinner thread takes before the request is recorded: a rejection comes back in
+    milliseconds)."""
+    return wait_for(request(), what, timeout)
 
 
 def yaw_of(msg: Any) -> float:
@@ -143,6 +144,19 @@ class Robot:
     def last_pose(self) -> PoseWithCovarianceStamped:
         with self.lock:
             return self.poses[-1]
+
+    def pose_now(self) -> PoseWithCovarianceStamped:
+        """The first pose stamped at the current sim time or later: with the robot standing, the
+        one to compare with where it is (one still on its way from when it moved is not)."""
+        since_ns = int(self.now() * 1e9)
+
+        def fresh() -> PoseWithCovarianceStamped | None:
+            with self.lock:
+                return next((p for p in reversed(self.poses) if time_ns(p.header.stamp) >= since_ns), None)
+        assert wait_until(lambda: fresh() is not None, TIMEOUT_S), "no pose since the robot stopped"
+        pose = fresh()
+        assert pose is not None
+        return pose
 
     def poses_since(self, index: int) -> list[PoseWithCovarianceStamped]:
         with self.lock:
@@ -228,7 +242,7 @@ def test_amcl_publishes_near_the_truth_only_while_active(ros: RosTest, rclpy_con
     start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl")
     robot = robot_view(rclpy_context, spinner)
-    assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    assert amcl.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
     assert_silent_for(robot, 2.0)
 
     assert robot.change_state("amcl", "activate")
@@ -249,7 +263,7 @@ def test_amcl_publishes_near_the_truth_only_while_active(ros: RosTest, rclpy_con
     # it tracks the robot driving along the corridor
     robot.drive(0.4, lambda: robot.distance_to(W1) > 2.0)
     robot.wait_sim(1.0)
-    assert robot.error_m(robot.last_pose()) < 0.3, ros.logs()
+    assert robot.error_m(robot.pose_now()) < 0.3, ros.logs()
 
     # bad messages are logged and dropped; it keeps localizing
     robot.send_bad_messages("scan")
@@ -270,12 +284,13 @@ def test_aruco_localizes_from_markers(ros: RosTest, rclpy_context: Context, spin
     start_simulator(ros, spinner, sensors=("camera", "headlamp"))
     aruco = start_localization(ros, "aruco")
     robot = robot_view(rclpy_context, spinner)
-    assert aruco.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    assert aruco.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
     assert_silent_for(robot, 1.0)
     assert robot.change_state("aruco", "activate")
     robot.drive(0.3, lambda: robot.distance_to(W1) > 1.5)
     assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() >= 10), ros.logs()
-    last = robot.last_pose()
+    robot.wait_sim(0.5)  # at rest
+    last = robot.pose_now()
     assert last.pose.covariance[0] < LOST_VARIANCE_M2, "markers in view: not lost"
     assert robot.error_m(last) < 0.5, ros.logs()
     assert robot.change_state("aruco", "deactivate")
@@ -290,7 +305,7 @@ def test_a_localization_without_observations_says_it_is_lost(ros: RosTest, rclpy
     start_simulator(ros, spinner)
     mrpt = start_localization(ros, "mrpt", inputs=(), remaps=("scan:=nobody/scan",))
     robot = robot_view(rclpy_context, spinner)
-    assert mrpt.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    assert mrpt.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
     assert robot.change_state("mrpt", "activate")
     assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() > 0), ros.logs()
     assert robot.poses_since(0)[0].pose.covariance[0] < LOST_VARIANCE_M2, "not lost at the start"
@@ -309,8 +324,8 @@ def test_handover_starts_the_next_localization_where_the_last_left_off(ros: RosT
     amcl = start_localization(ros, "amcl")
     mrpt = start_localization(ros, "mrpt", "initial_x:=36.0", "initial_theta:=3.0")
     robot = robot_view(rclpy_context, spinner)
-    assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
-    assert mrpt.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    assert amcl.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
+    assert mrpt.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "activate")
     assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() >= 5), ros.logs()
     assert mrpt.wait_for_output("hearing estimates on pose", TIMEOUT_S), ros.logs()
@@ -340,7 +355,7 @@ def test_an_initialpose_restarts_an_active_localization_there(ros: RosTest, rclp
     amcl = start_localization(ros, "amcl", "initial_x:=26.0")
     robot = robot_view(rclpy_context, spinner)
     initialpose = robot.node.create_publisher(PoseWithCovarianceStamped, "/initialpose", ros_qos.state_qos())
-    assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    assert amcl.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "activate")
     assert wait_until_sim(robot, 20.0, lambda: robot.pose_count() > 0), ros.logs()
     assert robot.error_m(robot.last_pose()) > 15.0
@@ -359,14 +374,13 @@ def test_an_initialpose_restarts_an_active_localization_there(ros: RosTest, rclp
 
 def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_context: Context,
                                                        spinner: Spinner) -> None:
-    from rclpy.action import ActionClient
 
     start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl")
     navigation = start_navigation(ros)
     robot = robot_view(rclpy_context, spinner)
-    client = ActionClient(robot.node, GoToWaypoint, "/navigate_to_waypoint")
-    assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    client = OrderedActionClient(robot.node, GoToWaypoint, "/navigate_to_waypoint")
+    assert amcl.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
     assert navigation.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
     assert robot.change_state("amcl", "activate") and robot.change_state("navigation", "activate")
     assert client.wait_for_server(timeout_sec=TIMEOUT_S)
@@ -374,10 +388,10 @@ def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_conte
 
     feedback: list[float] = []
     goal = GoToWaypoint.Goal(waypoint="w2", x=W2[0], y=W2[1], heading=math.nan)
-    handle = ask(spinner, lambda: client.send_goal_async(goal, feedback_callback=lambda f: feedback.append(
+    handle = ask(lambda: client.send_goal_async(goal, feedback_callback=lambda f: feedback.append(
         f.feedback.distance_left_m)), "goal w2")
     assert handle.accepted
-    result = ask(spinner, handle.get_result_async, "result of w2", timeout=120.0).result
+    result = ask(handle.get_result_async, "result of w2", timeout=120.0).result
     assert result.outcome == "arrived" and result.arrived, (result, ros.logs())
     assert robot.distance_to(W2) < 0.5, ros.logs()
     known = [d for d in feedback if math.isfinite(d)]
@@ -388,7 +402,7 @@ def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_conte
     assert (last.linear.x, last.angular.z) == (0.0, 0.0), "idle: it commands a stop"
 
     # stopped in the middle of a goal, it exits cleanly
-    back = ask(spinner, lambda: client.send_goal_async(GoToWaypoint.Goal(waypoint="w1", x=W1[0], y=W1[1],
+    back = ask(lambda: client.send_goal_async(GoToWaypoint.Goal(waypoint="w1", x=W1[0], y=W1[1],
                                                                           heading=math.nan)), "goal w1")
     assert back.accepted
     assert wait_until(lambda: robot.distance_to(W2) > 0.5, TIMEOUT_S), ros.logs()
@@ -398,20 +412,19 @@ def test_navigation_arrives_at_a_neighbouring_waypoint(ros: RosTest, rclpy_conte
 def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rclpy_context: Context,
                                                                spinner: Spinner) -> None:
     from action_msgs.msg import GoalStatus
-    from rclpy.action import ActionClient
 
     start_simulator(ros, spinner)
     amcl = start_localization(ros, "amcl")
     navigation = start_navigation(ros)
     robot = robot_view(rclpy_context, spinner)
-    client = ActionClient(robot.node, GoToWaypoint, "/navigate_to_waypoint")
+    client = OrderedActionClient(robot.node, GoToWaypoint, "/navigate_to_waypoint")
     parameters = robot.node.create_client(SetParameters, "/navigation/set_parameters")
     assert navigation.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
-    assert amcl.wait_for_output("inactive until activated", TIMEOUT_S), ros.logs()
+    assert amcl.wait_for_output("odometry heard", TIMEOUT_S), ros.logs()
     assert client.wait_for_server(timeout_sec=TIMEOUT_S) and parameters.wait_for_service(timeout_sec=TIMEOUT_S)
 
     def send(goal: Any) -> Any:
-        return ask(spinner, lambda: client.send_goal_async(goal), f"goal {goal.waypoint}")
+        return ask(lambda: client.send_goal_async(goal), f"goal {goal.waypoint}")
 
     def set_speed(value: float) -> Any:
         request = SetParameters.Request(parameters=[ParameterMsg(name="speed", value=ParameterValue(
@@ -442,9 +455,9 @@ def test_navigation_goals_are_rejected_preempted_and_cancelled(ros: RosTest, rcl
     assert preempted.status == GoalStatus.STATUS_ABORTED and preempted.result.outcome == "canceled", preempted
 
     robot.wait_sim(1.0)
-    cancel = ask(spinner, second.cancel_goal_async, "cancel of w8")
+    cancel = ask(second.cancel_goal_async, "cancel of w8")
     assert len(cancel.goals_canceling) == 1
-    cancelled = ask(spinner, second.get_result_async, "result of the cancelled goal")
+    cancelled = ask(second.get_result_async, "result of the cancelled goal")
     assert cancelled.status == GoalStatus.STATUS_CANCELED and cancelled.result.outcome == "canceled", cancelled
     robot.wait_sim(0.5)
     with robot.lock:

@@ -96,8 +96,8 @@ def test_the_manager_adapts_to_the_kinect_going_offline(ros: RosTest, node: Node
     executor = make_executor()
     ros.start("adaptation_manager.nodes.planner:main", name="planner", argv=["planner"])
 
-    assert wait_until(lambda: len(executor.goals) >= 2, TIMEOUT_S), ros.logs()
-    bringup, plan = executor.goals[0], executor.goals[1]
+    assert wait_until(lambda: len(executor.plans()) >= 2, TIMEOUT_S), ros.logs()
+    bringup, plan = executor.plans()[:2]
     assert [(i.action, list(i.args)) for i in bringup.instructions] == [
         ("Enable", ["navigation"]), ("Enable", ["kinect"]), ("Enable", ["laserscan_nodelet"]), ("Enable", ["amcl"]),
         ("SetSpeed", ["0.35"]), ("End", [])]
@@ -116,8 +116,8 @@ def test_the_manager_adapts_to_the_kinect_going_offline(ros: RosTest, node: Node
         assert [a.trigger for a in recorder.adaptations] == ["initial"]
         assert manager.alive()
         return
-    assert wait_until(lambda: len(executor.goals) >= 3, TIMEOUT_S), manager.describe()
-    new = executor.goals[2]
+    assert wait_until(lambda: len(executor.plans()) >= 3, TIMEOUT_S), manager.describe()
+    new = executor.plans()[2]
     assert new.plan_id != plan.plan_id
     assert not any(i.action == "Enable" and list(i.args) == ["kinect"] for i in new.instructions)
     assert "kinect" in running  # so the new plan must bring up another sensor
@@ -164,16 +164,16 @@ def test_a_killed_manager_resumes_from_where_the_robot_got_to(ros: RosTest, node
     executor = make_executor()
     ros.start("adaptation_manager.nodes.planner:main", name="planner", argv=["planner"])
     first = start_manager(ros, "coadapt")
-    assert wait_until(lambda: len(executor.goals) >= 2, TIMEOUT_S), ros.logs()
-    plan = executor.goals[1]
+    assert wait_until(lambda: len(executor.plans()) >= 2, TIMEOUT_S), ros.logs()
+    plan = executor.plans()[1]
     assert wait_until(lambda: bool(plan.completed) and plan.instructions[plan.completed[-1] - 1].action == "MoveAbsH",
                       TIMEOUT_S)
     reached = plan.instructions[plan.completed[-1] - 1].args[4]
     ros.kill(first)
 
     second = start_manager(ros, "coadapt")
-    assert wait_until(lambda: len(executor.goals) >= 3, TIMEOUT_S), second.describe()
-    resumed = executor.goals[2]
+    assert wait_until(lambda: len(executor.plans()) >= 3, TIMEOUT_S), second.describe()
+    resumed = executor.plans()[2]
     assert resumed.plan_id.split("-")[0] != plan.plan_id.split("-")[0]  # the new instance's plan
     assert not any(i.action == "Enable" and list(i.args) == ["navigation"] for i in resumed.instructions)
     moves = [i.args[4] for i in resumed.instructions if i.action == "MoveAbsH"]

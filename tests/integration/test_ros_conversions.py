@@ -37,12 +37,12 @@ from world_description.resources import default_map_path
 
 
 def round_trip(msg: Any) -> Any:
-    """The message as a subscriber gets it (float32 fields rounded); its bytes survive a second
-    trip unchanged (bytes, as NaN fields never compare equal)."""
-    wire = serialize_message(msg)
-    back = deserialize_message(wire, type(msg))
+    """The message as a subscriber gets it (float32 fields rounded); it survives a second trip
+    unchanged (compared by repr, as NaN fields never compare equal, and not by bytes: CDR's
+    alignment padding is whatever the buffer held)."""
+    back = deserialize_message(serialize_message(msg), type(msg))
     assert type(back) is type(msg)
-    assert serialize_message(back) == wire
+    assert repr(deserialize_message(serialize_message(back), type(msg))) == repr(back)
     return back
 
 
