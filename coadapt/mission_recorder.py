@@ -8,8 +8,10 @@ a thread of the runner process (`RecorderThread`), in its own rclpy context with
 signal handlers, so Ctrl-C stays the runner's, and is shut down and joined before rclpy.
 
 Subscribes /clock, `ground_truth/pose`, `battery_state`, `collisions`, `adaptations`,
-`mission/status` (latched), `perturbation_events`, `perturbation`; publishes `perturbation`,
-`perturbation_events`; with an instruction graph to run, it is the `execute_instructions` client.
+`mission/status` (latched), `perturbation_events`, `perturbation` and the nodes' heartbeats;
+publishes `perturbation`, `perturbation_events`, and the goodbye beats of a node whose process
+the supervisor saw exit (`farewell`); with an instruction graph to run, it is the
+`execute_instructions` client.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -46,7 +49,7 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState
 
-from coadapt.graph_spec import COMPONENT_MODULES, NAVIGATION, RUNNER_NODE, SIMULATOR
+from coadapt.graph_spec import COMPONENT_MODULES, NAVIGATION, RESTARTABLE, RUNNER_NODE, SIMULATOR
 from coadapt.mission_outcome import (
     AdaptationRecord,
     CollisionRecord,
@@ -61,7 +64,7 @@ from coadapt.run_setup import InstructionPlan
 from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V
 from ros_interfaces import qos
 from ros_interfaces.action_client import OrderedActionClient
-from ros_interfaces.heartbeat import heartbeat_topic
+from ros_interfaces.heartbeat import DYING_BEATS, farewell, heartbeat_topic
 
 TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
 HANDLED_BY = "runner"
@@ -130,8 +133,11 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.create_subscription(PerturbationEvent, "perturbation_events", self._on_event, qos.event_qos())
         self.create_subscription(Perturbation, "perturbation", self._on_perturbation, qos.command_qos())
         self.heard: set[str] = set()  # nodes whose heartbeat reached the runner (names without "/")
-        for name in ROBOT_NODES:
+        self._instances: dict[str, str] = {}  # node name -> the instance id its latest beat carried
+        self._beats: dict[str, Any] = {}  # node name -> a publisher on its heartbeat topic, for its farewell
+        for name in (*ROBOT_NODES, *sorted(RESTARTABLE)):
             self.create_subscription(Heartbeat, heartbeat_topic(name), self._on_heartbeat, qos.heartbeat_qos())
+            self._beats[name] = self.create_publisher(Heartbeat, heartbeat_topic(name), qos.heartbeat_qos())
         self.instructions = instructions
         self._goals_sent = 0
         self._attempt = 0  # only the latest attempt's answers count
@@ -146,6 +152,20 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         if not msg.dying:
             with self.lock:
                 self.heard.add(msg.node.lstrip("/"))
+                self._instances[msg.node.lstrip("/")] = msg.instance_id
+
+    def farewell(self, name: str, why: str) -> None:
+        """Say goodbye for node `name`, whose process the supervisor saw exit: the liveness probe
+        reports it offline at once instead of after its 1 s of silence. Only for the instance
+        last heard (a restarted one beats with a new id, which the probe takes as back)."""
+        with self.lock:
+            instance = self._instances.get(name)
+        publisher = self._beats.get(name)
+        if instance is None or publisher is None:
+            return  # never heard: the probe's start-up grace tells
+        self.note(f"{name} exited ({why}): goodbye sent for instance {instance}")
+        for _ in range(DYING_BEATS):  # best effort, as the node's own goodbye
+            publisher.publish(farewell(f"/{name}", instance))
 
     def note(self, text: str) -> None:
         """One line of what the runner did, stamped with simulated time, in its log file."""

@@ -82,11 +82,14 @@ def run_mission(request: RunRequest) -> int:
     record = RunRecord(target=settings.target, target_xy=(target_xy.x, target_xy.y))
     lock = threading.Lock()
     processes = stack_processes(settings)
+    recorder: RecorderThread | None = None
     simulator_gone: list[ExitReport] = []
     given_up: list[ExitReport] = []
 
     def on_exit(report: ExitReport) -> None:
         request.exits.append(report)
+        if recorder is not None and report.name != SIMULATOR:  # the simulator's exit ends the run
+            recorder.node.farewell(report.name, f"status {report.returncode}")
         if report.name == SIMULATOR:
             simulator_gone.append(report)
         elif report.name in RESTARTABLE and report.restart_in_s is None:
@@ -104,7 +107,6 @@ def run_mission(request: RunRequest) -> int:
     schedule = PerturbationSchedule(request.perturbations)
     started = time.monotonic()
     previous_term = signal.signal(signal.SIGTERM, _terminate_as_interrupt)
-    recorder: RecorderThread | None = None
     try:
         managed = [p for p in processes if p.name not in RESTARTABLE]
         supervisor.start_all(managed)

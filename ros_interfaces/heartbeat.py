@@ -40,6 +40,14 @@ def _wall_stamp() -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
+def farewell(node: str, instance_id: str) -> Heartbeat:
+    """The goodbye beat of a node's instance, for someone else to send when the process cannot:
+    its supervisor saw it exit (as launch's OnProcessExit tells), so the monitors need not wait
+    out their silence timeout."""
+    return Heartbeat(node=node, instance_id=instance_id, state_id=0, state_label="", dying=True,
+                     wall_stamp=_wall_stamp())
+
+
 class HeartbeatPublisher:
     """Beats for `node`; `state` gives its lifecycle (id, label), or (0, "") for a plain node."""
 

@@ -73,7 +73,10 @@ def test_killing_amcl_mid_mission_moves_to_another_localization(ros: RosTest, tm
     assert code == 0 and outcome["reached"], explain(summary)
     offline = [a for a in adaptations(summary) if a["trigger"] == "component_offline"]
     assert offline and "amcl" not in offline[0]["new_configuration"], explain(summary)
-    assert offline[0]["detection_latency_s"] is not None
+    # the runner saw the process exit and said goodbye for it: known in well under the liveness
+    # probe's 1 s (wall) of silence
+    assert offline[0]["detection_latency_s"] < 0.5 * float(RTF), explain(summary)
+    assert "amcl exited (status -9): goodbye sent" in (tmp_path / "run" / "logs" / "mission_runner.log").read_text()
 
 
 def test_lights_out_ahead_of_a_camera_robot(ros: RosTest, tmp_path: Path) -> None:
