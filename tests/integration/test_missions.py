@@ -73,9 +73,9 @@ def test_killing_amcl_mid_mission_moves_to_another_localization(ros: RosTest, tm
     assert code == 0 and outcome["reached"], explain(summary)
     offline = [a for a in adaptations(summary) if a["trigger"] == "component_offline"]
     assert offline and "amcl" not in offline[0]["new_configuration"], explain(summary)
-    # the runner saw the process exit and said goodbye for it: known in well under the liveness
-    # probe's 1 s (wall) of silence
-    assert offline[0]["detection_latency_s"] < 0.5 * float(RTF), explain(summary)
+    # the runner saw the process exit and said goodbye for it: known sooner than the liveness
+    # probe's 1 s (wall) of silence could tell (0.2-0.6 s wall here, on two loaded cores)
+    assert offline[0]["detection_latency_s"] < 0.8 * float(RTF), explain(summary)
     assert "amcl exited (status -9): goodbye sent" in (tmp_path / "run" / "logs" / "mission_runner.log").read_text()
 
 
