@@ -8,6 +8,7 @@ All times are simulated seconds (the /clock of the run) unless a name says wall.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -21,6 +22,7 @@ from adaptation_manager.analysis.triggers import (
     LOW_BATTERY,
     OBSTACLE,
 )
+from adaptation_manager.knowledge.architecture import ArchitecturalStyle, load_style
 from coadapt.perturbation_syntax import PerturbationSpec, ScheduledPerturbation
 
 # The robot counts as at its target when its true position is this close (metres): the CP3
@@ -206,12 +208,28 @@ ANSWERS = {
 }
 
 
+@functools.cache
+def _style() -> ArchitecturalStyle:
+    return load_style()
+
+
+def light_sensitive(configuration_id: str) -> bool:
+    """Whether the configuration named `configuration_id` (CP3 naming: its components, then the
+    speed) needs the building's light: darkness can then set off its triggers, else it cannot."""
+    style = _style()
+    components = frozenset(configuration_id.split("-")[:-1]) & frozenset(style.component_names)
+    return bool(components & style.light_sensitive) and style.light_source not in components
+
+
 def cause_of(adaptation: AdaptationRecord, perturbations: Sequence[PerturbationRecord]) -> PerturbationRecord | None:
     """The perturbation an adaptation answers: the last accepted one applied at or before the
-    observation that triggered it, of a kind that can set that trigger off."""
+    observation that triggered it, of a kind that can set that trigger off (lights going out
+    only for a robot that needs them: after a switch to the kinect, a later loss is not theirs)."""
     cause: PerturbationRecord | None = None
     for record in perturbations:
-        answered = adaptation.trigger in ANSWERS.get(record.perturbation.kind, frozenset())
+        kind = record.perturbation.kind
+        answered = adaptation.trigger in ANSWERS.get(kind, frozenset()) and (
+            kind != "lights_off" or light_sensitive(adaptation.old_configuration))
         if record.accepted and answered and record.t <= adaptation.observed_at and (
                 cause is None or record.t >= cause.t):
             cause = record

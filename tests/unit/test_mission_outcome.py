@@ -31,9 +31,10 @@ def test_the_schedule_gives_each_perturbation_once_when_its_time_comes() -> None
     assert schedule.due(1000.0) == [] and schedule.pending == ()
 
 
-def _adaptation(t: float, observed_at: float, trigger: str = "component_offline") -> AdaptationRecord:
+def _adaptation(t: float, observed_at: float, trigger: str = "component_offline",
+                old_configuration: str = "amcl-kinect-68") -> AdaptationRecord:
     return AdaptationRecord(t=t, observed_at=observed_at, trigger=trigger, detail="kinect offline", mode="coadapt",
-                            old_configuration="amcl-kinect-68", new_configuration="amcl-lidar-68",
+                            old_configuration=old_configuration, new_configuration="amcl-lidar-68",
                             old_path=("w1", "w2", "w3"), new_path=("w2", "w9", "w3"), plan_status="ok",
                             planning_time_s=0.4)
 
@@ -133,7 +134,15 @@ def test_wall_figures_adaptation_latency_real_time_factor_and_mission_time_from_
 
 def test_an_adaptation_is_caused_only_by_a_perturbation_that_can_set_its_trigger_off() -> None:
     perturbations = [PerturbationRecord(10.0, PerturbationSpec("lights_off", "w1|w2"), True, "off", "robot_sim")]
-    adaptations = [_adaptation(30.0, 29.0, "obstacle"), _adaptation(31.0, 30.5, "dark_ahead")]
-    bump, dark = summarize(_record(perturbations=perturbations, adaptations=adaptations)).adaptations
+    adaptations = [_adaptation(30.0, 29.0, "obstacle", "aruco-camera-68"),
+                   _adaptation(31.0, 30.5, "dark_ahead", "aruco-camera-68"),
+                   _adaptation(40.0, 39.5, "localization_lost", "amcl-kinect-68"),
+                   _adaptation(41.0, 40.5, "localization_lost", "aruco-camera-headlamp-68"),
+                   _adaptation(42.0, 41.5, "localization_lost", "aruco-camera-35")]
+    bump, dark, kinect, headlamp, camera = summarize(
+        _record(perturbations=perturbations, adaptations=adaptations)).adaptations
     assert bump.perturbation == "" and bump.detection_latency_s is None
     assert dark.perturbation == "lights-off w1 w2" and dark.detection_latency_s == pytest.approx(20.5)
+    # darkness cannot lose a robot that does not need the light
+    assert kinect.perturbation == "" and headlamp.perturbation == ""
+    assert camera.perturbation == "lights-off w1 w2"
