@@ -318,6 +318,12 @@ class LocalizationEstimate:
 # --------------------------------------------------------------------------------------------------
 
 
+def _widest_std(cov: FloatArray) -> float:
+    """The standard deviation along the widest axis of an (x, y, theta) covariance's x-y part."""
+    a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
+    return math.sqrt(max(0.0, 0.5 * (a + c) + math.sqrt(0.25 * (a - c) ** 2 + b * b)))
+
+
 class _ParticleFilter:
     """Particles, odometry prediction, resampling, the estimate and the lost rule; subclasses weigh."""
 
@@ -411,8 +417,23 @@ class _ParticleFilter:
     # --- correction -------------------------------------------------------------------------------
 
     def _correction_due(self) -> bool:
+        """After enough motion, or while the cloud is too wide to tell where the robot is: a robot
+        stopped because it is lost would otherwise stay lost for want of motion (what amcl's
+        no-motion update, which Nav2's recoveries request, is for)."""
         p = self._params
-        return self._force_correction or self._travel_d >= p.update_min_d_m or self._travel_a >= p.update_min_a_rad
+        return (self._force_correction or self._travel_d >= p.update_min_d_m or self._travel_a >= p.update_min_a_rad
+                or self._position_std() > p.lost_std_m)
+
+    def _position_std(self) -> float:
+        """The cloud's spread: the standard deviation along its widest axis (m)."""
+        return _widest_std(self._covariance())
+
+    def _covariance(self) -> FloatArray:
+        w = self._w
+        mx, my = float(np.dot(w, self._x)), float(np.dot(w, self._y))
+        mth = math.atan2(float(np.dot(w, np.sin(self._th))), float(np.dot(w, np.cos(self._th))))
+        d = np.vstack((self._x - mx, self._y - my, wrap_angles(self._th - mth)))
+        return (d * w) @ d.T
 
     def _sensor_poses(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         c, s = np.cos(self._th), np.sin(self._th)
@@ -465,10 +486,8 @@ class _ParticleFilter:
         w = self._w
         mx, my = float(np.dot(w, self._x)), float(np.dot(w, self._y))
         mth = math.atan2(float(np.dot(w, np.sin(self._th))), float(np.dot(w, np.cos(self._th))))
-        d = np.vstack((self._x - mx, self._y - my, wrap_angles(self._th - mth)))
-        cov = (d * w) @ d.T
-        a, b, c = float(cov[0, 0]), float(cov[0, 1]), float(cov[1, 1])
-        position_std = math.sqrt(max(0.0, 0.5 * (a + c) + math.sqrt(0.25 * (a - c) ** 2 + b * b)))
+        cov = self._covariance()
+        position_std = _widest_std(cov)
         heading_std = math.sqrt(max(0.0, float(cov[2, 2])))
         # The estimate is for now: compose the mean with the odometry not yet sampled into the cloud.
         pose = compose(Pose(mx, my, mth), self._pending)

@@ -409,3 +409,20 @@ def test_same_seed_gives_identical_estimates(field: LikelihoodField, steps: list
     assert scan_run(9) == scan_run(9)
     assert scan_run(9) != scan_run(10)
     assert marker_run(9) == marker_run(9)
+
+
+def test_a_lost_cloud_corrects_at_a_standstill_until_it_is_found(field: LikelihoodField) -> None:
+    """A robot that stopped because it is lost (navigation does not drive on a lost pose) must
+    not stay lost for want of motion: while the cloud is too wide, every usable scan corrects it
+    (amcl's no-motion update), and it tightens on the robot. amcl's flat sum-of-cubes weight
+    needs several corrections for that (mrpt's product, one)."""
+    loc = ScanLocalizer(field, AMCL_PARAMS, rng=2)
+    loc.reset(START, spread_m=1.5, spread_rad=0.3)
+    assert loc.estimate().lost_reason == "spread"
+    rng = np.random.default_rng(5)
+    used = [loc.update(lidar_scan(START, 0.2 * i, rng)) for i in range(1, 31)]
+    found = loc.estimate()
+    assert not found.lost, found
+    assert math.hypot(found.pose.x - START.x, found.pose.y - START.y) < 0.3
+    assert sum(used) > 1, "corrected more than the once a reset forces"
+    assert not loc.update(lidar_scan(START, 6.2, rng)), "found and standing still: no more corrections"
