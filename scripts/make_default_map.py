@@ -8,7 +8,16 @@ wall. The output is deterministic (fixed ordering, floats rounded to millimetres
 committed file can be compared with a fresh run, and the design checks fail loudly rather
 than write a map the robot could not drive or whose darkness leaks into other corridors.
 
-Usage: python scripts/make_default_map.py [--output PATH]
+The per-edge `statistics` are not designed but measured on the simulator by `coadapt calibrate`;
+the generator carries them over from a calibrated map (`--statistics FILE`, by default the
+shipped map itself), checking that every one still names an edge of the design. After changing
+the design, calibrate again:
+
+    python scripts/make_default_map.py --statistics none
+    coadapt calibrate --out /tmp/calibrated.json
+    python scripts/make_default_map.py --statistics /tmp/calibrated.json
+
+Usage: python scripts/make_default_map.py [--output PATH] [--statistics FILE|none]
 """
 
 from __future__ import annotations
@@ -589,13 +598,41 @@ def build_map() -> dict[str, object]:
     }
 
 
+STATISTIC_KEYS = ("from", "to", "configuration", "time_mean_s", "time_stdev_s", "success_rate", "hit_rate")
+
+
+def calibrated_statistics(path: Path, data: dict[str, object]) -> list[dict[str, object]]:
+    """The `statistics` of the calibrated map at `path`, sorted, each on an edge of `data`."""
+    try:
+        rows = json.loads(path.read_text(encoding="utf-8")).get("statistics", [])
+    except (OSError, ValueError, AttributeError) as exc:
+        raise DesignError(f"{path}: cannot read its statistics ({exc})") from None
+    edges = {frozenset((e["from"], e["to"])) for e in data["edges"]}  # type: ignore[attr-defined]
+    kept = []
+    for row in rows:
+        if not isinstance(row, dict) or any(k not in row for k in STATISTIC_KEYS):
+            raise DesignError(f"{path}: a statistic lacks one of {', '.join(STATISTIC_KEYS)}: {str(row)[:120]}")
+        if frozenset((row["from"], row["to"])) not in edges:
+            raise DesignError(f"{path}: statistics for {row['from']}-{row['to']}, which the design no longer has: "
+                              "calibrate again")
+        kept.append({k: row[k] for k in STATISTIC_KEYS})
+    return sorted(kept, key=lambda r: (str(r["from"]), str(r["to"]), str(r["configuration"])))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="Write the CoAdapt default building map (coadapt-map v1).")
     parser.add_argument("--output", type=Path, default=DEFAULT_OUTPUT,
                         help="where to write the map (default: config/maps/default_building.json)")
+    parser.add_argument("--statistics", default=str(DEFAULT_OUTPUT), metavar="FILE|none",
+                        help="calibrated map whose statistics to carry over (default: the shipped map; "
+                             "none: write the map without statistics)")
     args = parser.parse_args(argv)
     try:
         data = build_map()
+        if args.statistics != "none":
+            statistics = calibrated_statistics(Path(args.statistics), data)
+            if statistics:
+                data["statistics"] = statistics
     except DesignError as exc:
         print(f"make_default_map: {exc}", file=sys.stderr)
         return 1

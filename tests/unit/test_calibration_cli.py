@@ -3,11 +3,13 @@ before anything is simulated or written."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
 
 from coadapt.cli import main
+from world_description.resources import default_map_path
 
 CELL = ["--edges", "w28-w8", "--configs", "amcl-lidar-68", "--trials", "1", "--jobs", "1"]
 
@@ -24,7 +26,6 @@ CELL = ["--edges", "w28-w8", "--configs", "amcl-lidar-68", "--trials", "1", "--j
         (["--jobs", "0"], "--jobs: must be at least 1"),
         (["--seed", "-1"], "--seed: must be between 0 and 4294967295, got -1"),
         (["--map", "{tmp}/missing.json"], "missing.json"),
-        (["--report", "{tmp}"], "--report: map default-building has no statistics to compare with"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys: pytest.CaptureFixture[str], tmp_path: Path,
@@ -36,6 +37,20 @@ def test_bad_input_exits_2_with_one_line(capsys: pytest.CaptureFixture[str], tmp
     lines = [line for line in captured.err.splitlines() if not line.startswith(("usage:", " "))]  # argparse's usage
     assert len(lines) == 1 and message in lines[0], captured.err
     assert captured.out == "" and list(tmp_path.iterdir()) == []
+
+
+def test_a_report_needs_a_map_with_statistics(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    data = json.loads(default_map_path().read_text(encoding="utf-8"))
+    del data["statistics"]
+    bare = tmp_path / "maps" / "bare.json"
+    bare.parent.mkdir()
+    bare.write_text(json.dumps(data), encoding="utf-8")
+    out = tmp_path / "cal.json"
+    code = main(["calibrate", *CELL, "--map", str(bare), "--report", str(tmp_path), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    assert "--report: map default-building has no statistics to compare with" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["maps"]
 
 
 @pytest.mark.parametrize("make", ["directory", "file parent"])

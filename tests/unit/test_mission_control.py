@@ -460,7 +460,15 @@ def test_an_unknown_mode_is_refused(planner: Planner, style: ArchitecturalStyle,
         make_mission(planner, style, world, mode="sometimes")
 
 
-def test_a_new_path_leaving_by_another_edge_first_drives_back_to_its_start(mission: Mission, world: WorldMap) -> None:
+@pytest.fixture
+def safe_mission(planner: Planner, style: ArchitecturalStyle, world: WorldMap) -> Mission:
+    """The mission for safety: it avoids the boxes of w4-w5 by the north corridor, w8-w11."""
+    return make_mission(planner, style, world, preference="favor-safety")
+
+
+def test_a_new_path_leaving_by_another_edge_first_drives_back_to_its_start(safe_mission: Mission,
+                                                                          world: WorldMap) -> None:
+    mission = safe_mission
     mission.start()
     assert mission.control.status().path[:3] == (START, "w8", "w11")
     mission.drive_to("w8")  # and on towards w11
@@ -482,7 +490,8 @@ def test_a_new_path_leaving_by_another_edge_first_drives_back_to_its_start(missi
     assert mission.control.status().path == detour
 
 
-def test_a_new_path_on_the_same_edge_goes_straight_on(mission: Mission) -> None:
+def test_a_new_path_on_the_same_edge_goes_straight_on(safe_mission: Mission) -> None:
+    mission = safe_mission
     mission.start()
     mission.drive_to("w8")
     mission.observe(Observation("component", "/kinect", "offline", stamp_s=3.0))

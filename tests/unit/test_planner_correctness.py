@@ -297,18 +297,18 @@ def test_shipped_lights_out_scenario() -> None:
 
 
 def test_shipped_low_battery_scenario() -> None:
-    """930 mWh: the fastest plan needs more, so the robot takes a slower one that fits; with a
-    full battery it takes the faster, dearer one; and every binding level from 955 to 975 mWh
+    """820 mWh: the fastest plan needs more, so the robot takes a slower one that fits; with a
+    full battery it takes the faster, dearer one; and every binding level from 815 to 825 mWh
     plans under both timeliness and efficiency (the old energy objective preferred stranding)."""
     planner, request = scenario_request("low_battery.json")
-    assert request.battery_mwh == 930.0
+    assert request.battery_mwh == 820.0
     plan = planner.plan(request)
     full = planner.plan(dataclasses.replace(request, battery_mwh=None))
     assert plan.status == full.status == "ok"
     assert plan.predicted is not None and full.predicted is not None
-    assert plan.predicted.consumed_mwh <= 930.0 < full.predicted.consumed_mwh
+    assert plan.predicted.consumed_mwh <= 820.0 < full.predicted.consumed_mwh
     assert plan.predicted.time_s > full.predicted.time_s
-    for battery in (955.0, 965.0, 975.0):
+    for battery in (815.0, 820.0, 825.0):
         for preference in ("timeliness", "efficiency"):
             low = planner.plan(dataclasses.replace(request, battery_mwh=battery, preference=preference))
             assert low.status == "ok", (battery, preference)

@@ -70,7 +70,8 @@ def test_exported_statistics_load_into_a_map(capsys: pytest.CaptureFixture[str],
     data["statistics"] = [row]
     world = parse_map(data, "with-statistics")
     assert world.statistics[(frozenset(("w2", "w3")), "amcl-lidar-68")].time_mean_s == row["time_mean_s"]
-    assert load_map(default_map_path()).statistics == {}
+    shipped = load_map(default_map_path())  # calibrated on this simulator: every edge measured
+    assert {key for key, _ in shipped.statistics} == {edge.key for edge in shipped.edges}
     capsys.readouterr()
     code = main(["traverse", "--from", "w2", "--to", "w4", "--config", "amcl-lidar-68", "--trials", "1",
                  "--export-statistics", str(tmp_path / "path.json")])

@@ -29,7 +29,7 @@ def test_default_map_is_a_usable_building() -> None:
     assert world.walls and world.lights and world.obstacles and world.markers
     assert any(world.is_dark(e) for e in world.edges)
     assert any(world.obstacles_on(e) for e in world.edges)
-    assert not world.has_statistics()
+    assert world.has_statistics()  # calibrated on the project's simulator
 
 
 def test_project_format_distances_default_to_euclidean() -> None:
