@@ -84,11 +84,19 @@ WATCH_S = 0.5  # how often a running move checks that navigation still beats
 NAVIGATION_SILENCE_S = 2.0  # twice the liveness probe's timeout: a navigation node gone mid-move
 NAVIGATION_UNHEARD_S = 6.0  # ...and a navigation answering goals but never heard beating
 MAX_TRANSITIONS = 3  # unconfigured → inactive → active needs two
+# A request unanswered this long is sent again (idempotent ones) or its effect read back (a
+# transition): Fast DDS drops a service's reply to a client whose reply reader it has not yet
+# matched ("failed to send response (timeout)"), and the client would wait out its whole timeout.
+RESEND_S = 1.0
 START, SUCCESS, FAILED = "START", "SUCCESS", "FAILED"
 
 
 class _StepFailed(Exception):
     """The step cannot be done; the message says why (the run fails naming the vertex)."""
+
+
+class _Unanswered(_StepFailed):
+    """A service request got no reply in time."""
 
 
 class _Stopped(Exception):
@@ -428,7 +436,12 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
             else:
                 transitions += 1
                 request = ChangeState.Request(transition=Transition(label=transition))
-                response = await self._call(run, change_state, request, f"{component}/change_state")
+                try:
+                    response = await self._call(run, change_state, request, f"{component}/change_state",
+                                                RESEND_S, resend=False)
+                except _Unanswered:  # its reply may be lost while it made the transition: ask
+                    state = await self._state_of(run, component, get_state)
+                    continue
                 if not response.success:
                     now = await self._state_of(run, component, get_state)
                     raise _StepFailed(f"{component} refused the transition '{transition}' (it is {now})")
@@ -512,17 +525,24 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
 
     # ---- waiting without blocking a thread -------------------------------------------------
 
-    async def _call(self, run: _Run, client: Any, request: Any, what: str, timeout_s: float | None = None) -> Any:
+    async def _call(self, run: _Run, client: Any, request: Any, what: str, timeout_s: float | None = None,
+                    resend: bool = True) -> Any:
+        """The reply to `request`, sent again every RESEND_S while unanswered (`resend`: it is
+        idempotent) within `timeout_s`; _Unanswered when none came."""
         timeout = timeout_s if timeout_s is not None else self.component_timeout_s
+        deadline = time.monotonic() + timeout
         await self._until_ready(run, client.service_is_ready, what, timeout)
-        future = client.call_async(request)
-        waited = await self._wait(run, future, timeout)
-        if waited != "done":
+        while True:
+            left = deadline - time.monotonic()
+            future = client.call_async(request)
+            waited = await self._wait(run, future, min(RESEND_S, left) if resend else left)
+            if waited == "done":
+                return future.result()
             client.remove_pending_request(future)
             if waited == "stopped":
                 raise _Stopped
-            raise _StepFailed(f"{what} did not answer within {timeout:g} s")
-        return future.result()
+            if not resend or time.monotonic() >= deadline:
+                raise _Unanswered(f"{what} did not answer within {timeout:g} s")
 
     async def _until_ready(self, run: _Run, ready: Any, what: str, timeout_s: float) -> None:
         deadline = time.monotonic() + timeout_s
