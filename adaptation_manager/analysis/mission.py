@@ -49,6 +49,10 @@ STARTING, EXECUTING, ADAPTING, REACHED, FAILED = "starting", "executing", "adapt
 IDLE, RUNNING, SUCCEEDED = "idle", "running", "succeeded"
 NAVIGATION = "navigation"
 MAX_FAILURES_WITHOUT_PROGRESS = 3  # consecutive failed plans with no waypoint reached in between
+# A bring-up that failed with its components not known offline (a lost reply, a slow start) is
+# sent again this many times before planning goes on without it: a plan reconfigures from the
+# start configuration and would not enable what the bring-up left off.
+BRINGUP_RETRIES = 2
 
 
 @dataclass(frozen=True)
@@ -246,6 +250,7 @@ class MissionControl:
     asked: tuple[PlanQuery, int] | None = None  # that request's query, and the localization losses it knew
     pending: Trigger | None = None  # a trigger waiting for the reconfiguration block to end
     failures_without_progress: int = 0
+    bringup_retries: int = 0
     message: str = "waiting for the planner and the executor"
     now_s: float = 0.0
     log: list[str] = field(default_factory=list)
@@ -296,8 +301,12 @@ class MissionControl:
         elif execution is not None and execution.plan_id and execution.state != IDLE \
                 and not execution.plan_id.startswith(f"{self.instance}-"):
             return self._resume_from_execution(execution)
+        return self._bring_up()
+
+    def _bring_up(self) -> list[Command]:
         configuration = self.configurations[self.spec.configuration]
-        self.active = ActivePlan(f"{self.instance}-bringup", bringup_graph(self.style, configuration), (),
+        again = f"-{self.bringup_retries + 1}" if self.bringup_retries else ""
+        self.active = ActivePlan(f"{self.instance}-bringup{again}", bringup_graph(self.style, configuration), (),
                                  configuration.id)
         self.phase = EXECUTING
         self.message = f"bringing up {configuration.id}"
@@ -436,8 +445,15 @@ class MissionControl:
         self._progress(plan, result.last_completed_vertex)
         if plan.is_bringup:
             if not result.success:
-                self._say(f"bring-up {result.outcome} at vertex {result.failed_vertex} {result.failed_action}: "
-                          f"{result.message}; planning with what the models know")
+                failure = f"bring-up {result.outcome} at vertex {result.failed_vertex} {result.failed_action}: " \
+                          f"{result.message}"
+                # a component known offline will not come up: planning goes round it
+                down = self.model.offline & self.configurations[self.spec.configuration].components
+                if self.bringup_retries < BRINGUP_RETRIES and not down:
+                    self.bringup_retries += 1
+                    self._say(f"{failure}; bringing up again ({self.bringup_retries} of {BRINGUP_RETRIES})")
+                    return self._bring_up()
+                self._say(f"{failure}; planning with what the models know")
             return self._replan(Trigger(INITIAL, (INITIAL,), "initial plan", self.now_s))
         if result.success:
             return self._finished(plan)

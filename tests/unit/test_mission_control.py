@@ -516,3 +516,15 @@ def test_a_fact_that_arrives_while_the_planner_works_replans_before_the_plan_run
     assert mission.requests[-1].query.offline == ("amcl",)
     assert len(mission.goals) == goals + 1 and "amcl" not in mission.events[-1].new_configuration
     assert mission.events[-1].trigger == "component_offline"
+
+
+def test_a_bringup_that_failed_for_no_known_reason_is_sent_again_before_planning(mission: Mission) -> None:
+    """amcl's lifecycle reply lost: no component is known offline, so the bring-up goes again
+    (a plan from the start configuration would never enable amcl), then planning goes on."""
+    mission.run(mission.control.begin(0.0))
+    for attempt in ("t-bringup", "t-bringup-2", "t-bringup-3"):
+        assert mission.goal.plan_id == attempt and not mission.requests
+        mission.run(mission.control.on_result(ExecutionResult(attempt, "failed", False, 3, 4, "Enable",
+                                                              "amcl/get_state did not answer within 5 s")))
+    assert mission.requests and mission.goal.plan_id == "t-1"
+    assert "bringing up again (2 of 2)" in "\n".join(mission.control.log)
