@@ -38,6 +38,7 @@ STOP_SIGINT_WAIT_S = 3.0
 STOP_SIGTERM_WAIT_S = 2.0
 SHM_NOTE_PERIOD_S = 1.0  # how often the DDS segments of live children are noted
 PR_SET_PDEATHSIG = 1
+SIG_DFL, SIG_IGN = 0, 1  # as libc's signal() takes them
 
 
 @dataclass(frozen=True)
@@ -97,6 +98,11 @@ def _death_signal_setter() -> Callable[[], None]:
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
         if os.getppid() != parent:
             os.kill(os.getpid(), signal.SIGTERM)
+        # Forked with SIGINT blocked (_spawn): drop a Ctrl-C meant for the runner's group, which
+        # the child was in until its setsid, then let the program it becomes have SIGINT again.
+        libc.signal(signal.SIGINT, SIG_IGN)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+        libc.signal(signal.SIGINT, SIG_DFL)
 
     return set_death_signal
 
@@ -149,9 +155,15 @@ class Supervisor:
             if child.start_count > 1:
                 log.write(f"\n--- supervisor: restart {child.restarts} of {child.spec.name} ---\n".encode())
                 log.flush()
-            child.popen = subprocess.Popen(
-                list(child.spec.argv), env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-                start_new_session=True, preexec_fn=self._preexec)
+            # SIGINT blocked from the fork to the child's setsid: a Ctrl-C then would raise
+            # KeyboardInterrupt in the forked child's Python (a traceback on the runner's stderr)
+            blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            try:
+                child.popen = subprocess.Popen(
+                    list(child.spec.argv), env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                    start_new_session=True, preexec_fn=self._preexec)
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         child.returncode = None
         child.restart_at = None
 

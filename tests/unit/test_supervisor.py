@@ -263,3 +263,19 @@ def test_ctrl_c_of_the_supervisor_stops_its_children(tmp_path: Path) -> None:
         for pid in pids:
             if not gone(pid):
                 os.kill(pid, signal.SIGKILL)
+
+
+SIGNAL_STATE = ("import signal; blocked = signal.pthread_sigmask(signal.SIG_BLOCK, []); "
+                "print('blocked', sorted(int(s) for s in blocked), "
+                "'handler', signal.getsignal(signal.SIGINT) is signal.default_int_handler, flush=True)")
+
+
+def test_a_child_forked_with_sigint_blocked_gets_it_back(supervisor: Supervisor, tmp_path: Path) -> None:
+    """Children are forked with SIGINT blocked (a Ctrl-C between fork and setsid would raise in
+    the child's Python): the program a child becomes has SIGINT unblocked and its usual handler,
+    and the spawning thread has its mask back."""
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    supervisor.start(python("probe", SIGNAL_STATE))
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == before
+    assert wait_until(lambda: "handler" in read_log(supervisor.log_path("probe")))
+    assert "blocked [] handler True" in read_log(supervisor.log_path("probe"))
