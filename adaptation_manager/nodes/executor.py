@@ -438,7 +438,7 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
                 request = ChangeState.Request(transition=Transition(label=transition))
                 try:
                     response = await self._call(run, change_state, request, f"{component}/change_state",
-                                                RESEND_S, resend=False)
+                                                resend=False)
                 except _Unanswered:  # its reply may be lost while it made the transition: ask
                     state = await self._state_of(run, component, get_state)
                     continue
@@ -527,21 +527,23 @@ class ExecutorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
 
     async def _call(self, run: _Run, client: Any, request: Any, what: str, timeout_s: float | None = None,
                     resend: bool = True) -> Any:
-        """The reply to `request`, sent again every RESEND_S while unanswered (`resend`: it is
-        idempotent) within `timeout_s`; _Unanswered when none came."""
+        """The reply to `request` (the service may take `timeout_s` to appear, and as long to
+        answer). Unanswered after RESEND_S, it is sent again when `resend` (it is idempotent);
+        otherwise _Unanswered, for the caller to read back what it did."""
         timeout = timeout_s if timeout_s is not None else self.component_timeout_s
-        deadline = time.monotonic() + timeout
         await self._until_ready(run, client.service_is_ready, what, timeout)
+        deadline = time.monotonic() + timeout
         while True:
-            left = deadline - time.monotonic()
             future = client.call_async(request)
-            waited = await self._wait(run, future, min(RESEND_S, left) if resend else left)
+            waited = await self._wait(run, future, min(RESEND_S, deadline - time.monotonic()))
             if waited == "done":
                 return future.result()
             client.remove_pending_request(future)
             if waited == "stopped":
                 raise _Stopped
-            if not resend or time.monotonic() >= deadline:
+            if not resend:
+                raise _Unanswered(f"{what} did not answer within {RESEND_S:g} s")
+            if time.monotonic() >= deadline:
                 raise _Unanswered(f"{what} did not answer within {timeout:g} s")
 
     async def _until_ready(self, run: _Run, ready: Any, what: str, timeout_s: float) -> None:
