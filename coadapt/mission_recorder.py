@@ -64,7 +64,7 @@ from coadapt.run_setup import InstructionPlan
 from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V
 from ros_interfaces import qos
 from ros_interfaces.action_client import OrderedActionClient
-from ros_interfaces.heartbeat import DYING_BEATS, farewell, heartbeat_topic
+from ros_interfaces.heartbeat import DYING_BEATS, heartbeat, heartbeat_topic
 
 TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
 HANDLED_BY = "runner"
@@ -132,8 +132,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
         self.create_subscription(ExecutionStatus, "execution/status", self._on_execution, qos.latched_qos())
         self.create_subscription(PerturbationEvent, "perturbation_events", self._on_event, qos.event_qos())
         self.create_subscription(Perturbation, "perturbation", self._on_perturbation, qos.command_qos())
-        self.heard: set[str] = set()  # nodes whose heartbeat reached the runner (names without "/")
-        self._instances: dict[str, str] = {}  # node name -> the instance id its latest beat carried
+        self._instances: dict[str, str] = {}  # node name (no "/") -> the instance id its latest beat carried
         self._beats: dict[str, Any] = {}  # node name -> a publisher on its heartbeat topic, for its farewell
         for name in (*ROBOT_NODES, *sorted(RESTARTABLE)):
             self.create_subscription(Heartbeat, heartbeat_topic(name), self._on_heartbeat, qos.heartbeat_qos())
@@ -151,8 +150,12 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
     def _on_heartbeat(self, msg: Heartbeat) -> None:
         if not msg.dying:
             with self.lock:
-                self.heard.add(msg.node.lstrip("/"))
                 self._instances[msg.node.lstrip("/")] = msg.instance_id
+
+    @property
+    def heard(self) -> set[str]:
+        """The nodes whose heartbeat reached the runner (names without "/"); read it under `lock`."""
+        return set(self._instances)
 
     def farewell(self, name: str, why: str) -> None:
         """Say goodbye for node `name`, whose process the supervisor saw exit: the liveness probe
@@ -165,7 +168,7 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
             return  # never heard: the probe's start-up grace tells
         self.note(f"{name} exited ({why}): goodbye sent for instance {instance}")
         for _ in range(DYING_BEATS):  # best effort, as the node's own goodbye
-            publisher.publish(farewell(f"/{name}", instance))
+            publisher.publish(heartbeat(f"/{name}", instance, dying=True))
 
     def note(self, text: str) -> None:
         """One line of what the runner did, stamped with simulated time, in its log file."""

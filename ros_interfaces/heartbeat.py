@@ -40,11 +40,11 @@ def _wall_stamp() -> Time:
     return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
-def farewell(node: str, instance_id: str) -> Heartbeat:
-    """The goodbye beat of a node's instance, for someone else to send when the process cannot:
-    its supervisor saw it exit (as launch's OnProcessExit tells), so the monitors need not wait
-    out their silence timeout."""
-    return Heartbeat(node=node, instance_id=instance_id, state_id=0, state_label="", dying=True,
+def heartbeat(node: str, instance_id: str, state: tuple[int, str] = (0, ""), dying: bool = False) -> Heartbeat:
+    """One beat of `node`'s instance, stamped now. A `dying` one sent by someone else is a
+    farewell for a process that cannot send it: its supervisor saw it exit (as launch's
+    OnProcessExit tells), so the monitors need not wait out their silence timeout."""
+    return Heartbeat(node=node, instance_id=instance_id, state_id=state[0], state_label=state[1], dying=dying,
                      wall_stamp=_wall_stamp())
 
 
@@ -60,10 +60,8 @@ class HeartbeatPublisher:
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def beat(self, dying: bool = False) -> None:
-        state_id, label = self._state()
-        self._publisher.publish(Heartbeat(node=self._node.get_fully_qualified_name(), instance_id=self.instance_id,
-                                          state_id=state_id, state_label=label, dying=dying,
-                                          wall_stamp=_wall_stamp()))
+        self._publisher.publish(heartbeat(self._node.get_fully_qualified_name(), self.instance_id, self._state(),
+                                          dying))
 
     def say_goodbye(self) -> None:
         """Send the `dying` beats of a clean stop and stop beating. rclpy's signal handling may
