@@ -426,14 +426,15 @@ class _ParticleFilter:
 
     def _position_std(self) -> float:
         """The cloud's spread: the standard deviation along its widest axis (m)."""
-        return _widest_std(self._covariance())
+        return _widest_std(self._moments()[1])
 
-    def _covariance(self) -> FloatArray:
+    def _moments(self) -> tuple[Pose, FloatArray]:
+        """The weighted mean pose (circular mean heading) and the (x, y, theta) covariance."""
         w = self._w
         mx, my = float(np.dot(w, self._x)), float(np.dot(w, self._y))
         mth = math.atan2(float(np.dot(w, np.sin(self._th))), float(np.dot(w, np.cos(self._th))))
         d = np.vstack((self._x - mx, self._y - my, wrap_angles(self._th - mth)))
-        return (d * w) @ d.T
+        return Pose(mx, my, mth), (d * w) @ d.T
 
     def _sensor_poses(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         c, s = np.cos(self._th), np.sin(self._th)
@@ -483,14 +484,11 @@ class _ParticleFilter:
         see the timeout expire."""
         if now_s is not None:
             self._advance(now_s)
-        w = self._w
-        mx, my = float(np.dot(w, self._x)), float(np.dot(w, self._y))
-        mth = math.atan2(float(np.dot(w, np.sin(self._th))), float(np.dot(w, np.cos(self._th))))
-        cov = self._covariance()
+        mean, cov = self._moments()
         position_std = _widest_std(cov)
         heading_std = math.sqrt(max(0.0, float(cov[2, 2])))
         # The estimate is for now: compose the mean with the odometry not yet sampled into the cloud.
-        pose = compose(Pose(mx, my, mth), self._pending)
+        pose = compose(mean, self._pending)
         p = self._params
         since = self._now_s - self._last_observation_s
         reason: str | None = None
