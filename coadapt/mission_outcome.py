@@ -22,7 +22,7 @@ from adaptation_manager.analysis.triggers import (
     LOW_BATTERY,
     OBSTACLE,
 )
-from adaptation_manager.knowledge.architecture import ArchitecturalStyle, load_style
+from adaptation_manager.knowledge.architecture import ArchitecturalStyle, Configuration, load_style
 from coadapt.perturbation_syntax import PerturbationSpec, ScheduledPerturbation
 
 # The robot counts as at its target when its true position is this close (metres): the CP3
@@ -215,10 +215,13 @@ def _style() -> ArchitecturalStyle:
 
 def light_sensitive(configuration_id: str) -> bool:
     """Whether the configuration named `configuration_id` (CP3 naming: its components, then the
-    speed) needs the building's light: darkness can then set off its triggers, else it cannot."""
+    speed in cm/s) needs the building's light, by the style's rule: darkness can then set off
+    its triggers, else it cannot."""
     style = _style()
-    components = frozenset(configuration_id.split("-")[:-1]) & frozenset(style.component_names)
-    return bool(components & style.light_sensitive) and style.light_source not in components
+    *names, speed = configuration_id.split("-")
+    components = frozenset(names) & frozenset(style.component_names)
+    speed_mps = int(speed) / 100 if speed.isdigit() else math.nan
+    return style.is_light_sensitive(Configuration(configuration_id, components, speed_mps))
 
 
 def cause_of(adaptation: AdaptationRecord, perturbations: Sequence[PerturbationRecord]) -> PerturbationRecord | None:
