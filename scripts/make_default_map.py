@@ -636,9 +636,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except DesignError as exc:
         print(f"make_default_map: {exc}", file=sys.stderr)
         return 1
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    with args.output.open("w", encoding="utf-8", newline="\n") as out:
-        out.write(json.dumps(data, indent=1) + "\n")
+    # Whole or not at all: the shipped map holds the only copy of its calibrated statistics.
+    partial = args.output.with_name(f".{args.output.name}.partial")
+    try:
+        args.output.parent.mkdir(parents=True, exist_ok=True)
+        with partial.open("w", encoding="utf-8", newline="\n") as out:
+            out.write(json.dumps(data, indent=1) + "\n")
+        partial.replace(args.output)
+    except OSError as exc:
+        partial.unlink(missing_ok=True)
+        print(f"make_default_map: --output {args.output}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
     print(f"wrote {args.output}")
     return 0
 
