@@ -26,7 +26,7 @@ import signal
 import subprocess
 import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -85,6 +85,27 @@ def supervised_environment(domain_id: int | None, base: Mapping[str, str] | None
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env["PYTHONUNBUFFERED"] = "1"
     return env
+
+
+@contextlib.contextmanager
+def sigint_held() -> Iterator[None]:
+    """A Ctrl-C while a child is forked takes effect once the fork is done. Python runs at-fork
+    hooks (logging's, threading's) in both processes: a KeyboardInterrupt raised inside one is
+    printed as "Exception ignored" and lost, so the runner went on as if never interrupted, and
+    the child printed a traceback. SIGINT is blocked in the forking thread (the child inherits
+    the mask until its preexec), and in the main thread its handler only notes the signal."""
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    noted: list[int] = []
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, lambda signum, _frame: noted.append(signum)) if main else None
+    try:
+        yield
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+        if noted and callable(previous):
+            previous(signal.SIGINT, None)  # Python's default raises KeyboardInterrupt here
 
 
 def _death_signal_setter() -> Callable[[], None]:
@@ -155,15 +176,10 @@ class Supervisor:
             if child.start_count > 1:
                 log.write(f"\n--- supervisor: restart {child.restarts} of {child.spec.name} ---\n".encode())
                 log.flush()
-            # SIGINT blocked from the fork to the child's setsid: a Ctrl-C then would raise
-            # KeyboardInterrupt in the forked child's Python (a traceback on the runner's stderr)
-            blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-            try:
+            with sigint_held():
                 child.popen = subprocess.Popen(
                     list(child.spec.argv), env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
                     start_new_session=True, preexec_fn=self._preexec)
-            finally:
-                signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         child.returncode = None
         child.restart_at = None
 

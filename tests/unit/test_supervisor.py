@@ -279,3 +279,15 @@ def test_a_child_forked_with_sigint_blocked_gets_it_back(supervisor: Supervisor,
     assert signal.pthread_sigmask(signal.SIG_BLOCK, []) == before
     assert wait_until(lambda: "handler" in read_log(supervisor.log_path("probe")))
     assert "blocked [] handler True" in read_log(supervisor.log_path("probe"))
+
+
+def test_a_ctrl_c_while_a_child_is_forked_takes_effect_after_the_fork() -> None:
+    """Inside sigint_held Python code runs (as fork's at-fork hooks do) and a SIGINT arrives:
+    it raises nothing there, where it would be lost, and KeyboardInterrupt once the fork is done."""
+    ran_after_the_signal = False
+    with pytest.raises(KeyboardInterrupt), supervisor_module.sigint_held():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)  # the handler has had its chance to run here
+        ran_after_the_signal = True
+    assert ran_after_the_signal
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
