@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -65,6 +64,7 @@ from robot_sim.ros_conversions import NOMINAL_VOLTAGE_V
 from ros_interfaces import qos
 from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.heartbeat import DYING_BEATS, heartbeat, heartbeat_topic
+from ros_interfaces.node_main import ros_environment_defaults
 
 TRAJECTORY_PERIOD_S = 0.25  # a pose sample every this many simulated seconds is plenty for a picture
 HANDLED_BY = "runner"
@@ -341,7 +341,7 @@ class RecorderThread:
     (a thread still spinning at interpreter exit would abort the process)."""
 
     def __init__(self, domain_id: int, make: Callable[[Context], MissionRecorder]) -> None:
-        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        ros_environment_defaults()
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self.executor = SingleThreadedExecutor(context=self.context)

@@ -27,6 +27,9 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, Si
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from ros_interfaces.event_handlers import drop_default_event_handlers
+from ros_interfaces.shared_clock import share_sim_clock
+
 EXIT_BAD_PARAMETERS = 2
 SPIN_SLICE_S = 0.1  # how soon a stop request is seen by the spin loop
 
@@ -44,7 +47,11 @@ def _remapped_node_name(argv: Sequence[str]) -> str:
 
 
 def ros_environment_defaults() -> None:
+    """What every process of the stack sets before rclpy starts: DDS stays on this machine
+    (unless the user set otherwise), and no default QoS-event handlers (their cost:
+    ros_interfaces.event_handlers)."""
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    drop_default_event_handlers()
 
 
 def run_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None, threads: int = 1) -> int:
@@ -57,7 +64,8 @@ def run_node(make_node: Callable[[], Node], argv: Sequence[str] | None = None, t
 
 def run_nodes(makers: Sequence[tuple[str, Callable[[], Node]]], argv: Sequence[str] | None = None,
               threads: int = 1) -> int:
-    """run_node for several (name, factory) nodes in one executor (the probes' host process)."""
+    """run_node for several (name, factory) nodes in one executor (the probes' host process);
+    they take /clock once (ros_interfaces.shared_clock)."""
     ros_environment_defaults()
     stop = threading.Event()
 
@@ -78,6 +86,7 @@ def run_nodes(makers: Sequence[tuple[str, Callable[[], Node]]], argv: Sequence[s
             except StartupError as exc:
                 print(f"{name}: error: {exc}", file=sys.stderr)
                 return EXIT_BAD_PARAMETERS
+        share_sim_clock(nodes)
         for node in nodes:
             executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
