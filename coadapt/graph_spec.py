@@ -87,7 +87,7 @@ def node_process(settings: StackSettings, name: str, module: str, parameters: Ma
 
 def stack_processes(settings: StackSettings) -> list[ProcessSpec]:
     """Every process of the stack, in start order."""
-    sim_time = {"use_sim_time": True}
+    sim_time: dict[str, str | float | bool | int] = {"use_sim_time": True}
     x, y, theta = settings.initial_pose
     simulator: dict[str, str | float | bool | int] = {
         "map": settings.map_path, "seed": settings.seed, "real_time_factor": settings.real_time_factor,
@@ -103,8 +103,10 @@ def stack_processes(settings: StackSettings) -> list[ProcessSpec]:
     processes.append(node_process(settings, NAVIGATION, "robot_sim.components.navigation", sim_time, node=NAVIGATION))
     processes.append(node_process(settings, PROBES, "probes.nodes.host", {**sim_time, "map": settings.map_path}))
     if settings.managing:
+        # the planner reads no time: on sim time it would take /clock (50 messages a wall second at 5x)
+        # for nothing, on two cores where every plan waits for CPU
         processes.append(node_process(settings, PLANNER, "adaptation_manager.nodes.planner",
-                                      {**sim_time, "map": settings.map_path}, node=PLANNER, restartable=True))
+                                      {"map": settings.map_path}, node=PLANNER, restartable=True))
     processes.append(node_process(settings, EXECUTOR, "adaptation_manager.nodes.executor", sim_time,
                                   node=EXECUTOR, restartable=True))
     if settings.managing:

@@ -78,7 +78,9 @@ from ros_interfaces.heartbeat import HeartbeatPublisher, heartbeat_topic
 from ros_interfaces.node_main import StartupError, run_node
 from ros_interfaces.qos import event_qos, heartbeat_qos, latched_qos
 
-THREADS = 4
+# One thread: every wait is an await (nothing blocks a callback). A MultiThreadedExecutor
+# took twice the CPU (each wake-up handed to a pool thread) on two cores every plan waits for.
+THREADS = 1
 POLL_S = 0.05  # how often a service's readiness or a component between states is asked again
 WATCH_S = 0.5  # how often a running move checks that navigation still beats
 NAVIGATION_SILENCE_S = 2.0  # twice the liveness probe's timeout: a navigation node gone mid-move

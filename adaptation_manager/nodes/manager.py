@@ -11,8 +11,8 @@ Subscribes: `observations` (coadapt_msgs/Observation), `execution/status` and `m
 action `execute_instructions`. Publishes: `adaptations` (coadapt_msgs/AdaptationEvent), latched
 `mission/status` (coadapt_msgs/MissionStatus), `heartbeat`.
 
-All events go through one lock: subscriptions, timers and the futures of the planner and the
-executor may run on different threads of the MultiThreadedExecutor.
+All events go through one lock, so that the node stays correct on a MultiThreadedExecutor too;
+it runs on a single-threaded one (THREADS).
 """
 
 from __future__ import annotations
@@ -61,7 +61,9 @@ from ros_interfaces.node_main import StartupError, run_node
 from ros_interfaces.qos import latched_qos, state_qos
 from world_description import MapError
 
-THREADS = 4
+# One thread: its callbacks are short and never block (replies come as done callbacks). A MultiThreadedExecutor
+# took twice the CPU (each wake-up handed to a pool thread) on two cores every plan waits for.
+THREADS = 1
 POLL_S = 0.2  # how often (wall) the node checks its peers and the clock
 SETTLE_S = 5.0  # wall time to wait at most, once both peers are up, for the executor's latched status
 PLAN_CALL_TIMEOUT_S = 300.0  # a planner call not answered in this long is given up (and retried)
