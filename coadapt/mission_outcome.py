@@ -208,33 +208,50 @@ ANSWERS = {
 }
 
 
+COMPONENT_LOSSES = frozenset({"sensor_fail", "node_kill"})
+
+
 @functools.cache
 def _style() -> ArchitecturalStyle:
     return load_style()
 
 
-def light_sensitive(configuration_id: str) -> bool:
-    """Whether the configuration named `configuration_id` (CP3 naming: its components, then the
-    speed in cm/s) needs the building's light, by the style's rule: darkness can then set off
-    its triggers, else it cannot."""
-    style = _style()
+def _configuration(configuration_id: str) -> Configuration:
+    """The configuration named `configuration_id` (CP3 naming: its components, then the speed
+    in cm/s)."""
     *names, speed = configuration_id.split("-")
-    components = frozenset(names) & frozenset(style.component_names)
-    speed_mps = int(speed) / 100 if speed.isdigit() else math.nan
-    return style.is_light_sensitive(Configuration(configuration_id, components, speed_mps))
+    components = frozenset(names) & frozenset(_style().component_names)
+    return Configuration(configuration_id, components, int(speed) / 100 if speed.isdigit() else math.nan)
+
+
+def light_sensitive(configuration_id: str) -> bool:
+    """Whether the configuration named `configuration_id` needs the building's light, by the
+    style's rule: darkness can then set off its triggers, else it cannot."""
+    return _style().is_light_sensitive(_configuration(configuration_id))
+
+
+def drops(adaptation: AdaptationRecord, component: str) -> bool:
+    """Whether the adaptation leaves a configuration that uses `component` for one that does
+    not: the answer to that component failing, whatever else the same plan answered (the
+    manager folds an obstacle heard meanwhile into one plan, under the obstacle's trigger)."""
+    return (component in _configuration(adaptation.old_configuration).components
+            and component not in _configuration(adaptation.new_configuration).components)
 
 
 def cause_of(adaptation: AdaptationRecord, perturbations: Sequence[PerturbationRecord]) -> PerturbationRecord | None:
     """The perturbation an adaptation answers: the last accepted one applied at or before the
     observation that triggered it, of a kind that can set that trigger off (lights going out
-    only for a robot that needs them: after a switch to the kinect, a later loss is not theirs)."""
+    only for a robot that needs them: after a switch to the kinect, a later loss is not theirs),
+    or a component lost that the adaptation stops using."""
     cause: PerturbationRecord | None = None
     for record in perturbations:
         kind = record.perturbation.kind
-        answered = adaptation.trigger in ANSWERS.get(kind, frozenset()) and (
-            kind != "lights_off" or light_sensitive(adaptation.old_configuration))
-        if record.accepted and answered and record.t <= adaptation.observed_at and (
-                cause is None or record.t >= cause.t):
+        triggered = adaptation.trigger in ANSWERS.get(kind, frozenset()) and (
+            kind != "lights_off" or light_sensitive(adaptation.old_configuration)) and (
+            record.t <= adaptation.observed_at)
+        dropped = kind in COMPONENT_LOSSES and drops(adaptation, record.perturbation.target) and (
+            record.t <= adaptation.t)
+        if record.accepted and (triggered or dropped) and (cause is None or record.t >= cause.t):
             cause = record
     return cause
 

@@ -32,9 +32,10 @@ def test_the_schedule_gives_each_perturbation_once_when_its_time_comes() -> None
 
 
 def _adaptation(t: float, observed_at: float, trigger: str = "component_offline",
-                old_configuration: str = "amcl-kinect-68") -> AdaptationRecord:
+                old_configuration: str = "amcl-kinect-68",
+                new_configuration: str = "amcl-lidar-68") -> AdaptationRecord:
     return AdaptationRecord(t=t, observed_at=observed_at, trigger=trigger, detail="kinect offline", mode="coadapt",
-                            old_configuration=old_configuration, new_configuration="amcl-lidar-68",
+                            old_configuration=old_configuration, new_configuration=new_configuration,
                             old_path=("w1", "w2", "w3"), new_path=("w2", "w9", "w3"), plan_status="ok",
                             planning_time_s=0.4)
 
@@ -130,6 +131,19 @@ def test_wall_figures_adaptation_latency_real_time_factor_and_mission_time_from_
     assert outcome.mission_time_s == pytest.approx(48.0)  # reached at 58 s, begun at 10 s
     assert outcome.real_time_factor == pytest.approx((61.0 - 10.0) / 10.2)
     assert "first command of the new plan 0.75 s" in describe(outcome, "w3")
+
+
+def test_an_adaptation_that_stops_using_a_failed_component_answers_the_failure_whatever_its_trigger() -> None:
+    """The manager folds a collision heard while it planned for the kinect into one plan, under
+    the obstacle's trigger: that plan is the kinect's answer all the same."""
+    perturbations = [PerturbationRecord(10.0, PerturbationSpec("sensor_fail", "kinect"), True, "failed", "robot_sim")]
+    adaptations = [_adaptation(9.0, 8.5, "obstacle", "amcl-kinect-68", "amcl-lidar-68"),  # before the failure
+                   _adaptation(12.0, 11.5, "obstacle", "amcl-kinect-68", "amcl-lidar-24"),
+                   _adaptation(20.0, 19.5, "obstacle", "amcl-lidar-24", "amcl-lidar-68"),
+                   _adaptation(30.0, 29.5, "obstacle", "mrpt-kinect-68", "mrpt-kinect-24")]  # keeps the kinect
+    before, answer, later, kept = summarize(_record(perturbations=perturbations, adaptations=adaptations)).adaptations
+    assert answer.perturbation == "sensor-fail kinect" and answer.detection_latency_s == pytest.approx(1.5)
+    assert before.perturbation == later.perturbation == kept.perturbation == ""
 
 
 def test_an_adaptation_is_caused_only_by_a_perturbation_that_can_set_its_trigger_off() -> None:
