@@ -160,13 +160,14 @@ def test_the_stack_starts_world_first_and_managing_system_last() -> None:
     assert {p.name for p in stack_processes(_settings()) if p.restartable} == RESTARTABLE
 
 
-def test_every_node_process_is_named_and_on_sim_time_except_the_simulator() -> None:
+def test_every_node_process_is_named_and_on_sim_time_except_the_simulator_and_the_planner() -> None:
+    """The simulator publishes /clock; the planner reads no time, and /clock would cost it CPU."""
     for spec in stack_processes(_settings()):
         argv = list(spec.argv)
         assert argv[:2] == ["python3", "-m"] and "--ros-args" in argv
         if spec.name != "probes":  # one process, several nodes: no __node remapping
             assert f"__node:={spec.name}" in argv
-        assert ("use_sim_time:=true" in argv) == (spec.name != "robot_sim")
+        assert ("use_sim_time:=true" in argv) == (spec.name not in ("robot_sim", "planner"))
     simulator = list(stack_processes(_settings())[0].argv)
     assert 'start_waypoint:="12"' in simulator and "perturbations_enabled:=true" in simulator
 
