@@ -300,6 +300,17 @@ class Supervisor:
             with contextlib.suppress(subprocess.TimeoutExpired):
                 popen.wait(wait_s)
         child.returncode = popen.wait()
+        _end_stragglers(popen.pid)
+
+
+def _end_stragglers(pgid: int) -> None:
+    """SIGKILL what is left of a stopped child's process group: once the leader exits on the
+    Ctrl-C, the escalation to SIGTERM and SIGKILL is not reached, and a process it started that
+    survived the Ctrl-C (caught it, or was still starting) would be an orphan. The group id
+    stays reserved while any member lives, so it names no other process then; with none left
+    the call finds nothing."""
+    with contextlib.suppress(ProcessLookupError, PermissionError):
+        os.killpg(pgid, signal.SIGKILL)
 
 
 def _signal_group(popen: subprocess.Popen[bytes], sig: signal.Signals) -> None:

@@ -122,6 +122,22 @@ def test_the_process_group_is_stopped_with_its_leader(supervisor: Supervisor) ->
     assert wait_until(lambda: gone(grandchild), 5.0)
 
 
+def test_a_grandchild_that_survives_the_ctrl_c_is_not_left_behind(supervisor: Supervisor) -> None:
+    """The leader exits on the Ctrl-C, so the escalation never comes; a grandchild that ignores
+    it (or was still starting) must not be left running."""
+    code = ("import subprocess, sys, time\n"
+            "p = subprocess.Popen([sys.executable, '-c', 'import signal, time\\n"
+            "signal.signal(signal.SIGINT, signal.SIG_IGN)\\nprint(\\'ignoring\\', flush=True)\\n"
+            "while True: time.sleep(0.05)'])\n"
+            "print('ready', p.pid, flush=True)\n"
+            "while True: time.sleep(0.05)")
+    supervisor.start(python("parent", code))
+    assert wait_until(lambda: "ignoring" in read_log(supervisor.log_path("parent")))
+    grandchild = int(read_log(supervisor.log_path("parent")).split()[1])
+    supervisor.stop_all()
+    assert wait_until(lambda: gone(grandchild), 5.0)
+
+
 def test_a_restartable_child_that_exits_is_restarted_at_most_three_times(supervisor: Supervisor,
                                                                            reports: list[ExitReport]) -> None:
     supervisor.start(python("flaky", "import sys; print('ready', flush=True); sys.exit(3)", restartable=True))
