@@ -16,14 +16,13 @@ import rclpy
 from coadapt_msgs.msg import Collision, Edge, LightingStatus
 from coadapt_msgs.msg import Observation as ObservationMsg
 from geometry_msgs.msg import PoseWithCovarianceStamped
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState
 from rclpy.context import Context
 from rclpy.node import Node
 from sensor_msgs.msg import BatteryState
 
 from robot_sim.ros_conversions import battery_message
 from ros_interfaces import qos
+from tests.integration.robot_parts import Lifecycle
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
 
 TIMEOUT_S = 30.0
@@ -82,18 +81,16 @@ def start_probes(ros: RosTest, *params: str) -> ChildProcess:
 def change_state(node: Node, target: str, label: str) -> bool:
     """Ask `target` for a transition by label. A killed instance's service stays on the graph for
     DDS's lease (20 s), so a request may go only to it, before the restarted instance's server
-    is matched: ask again every 2 s until one answers."""
-    client = node.create_client(ChangeState, f"{target}/change_state")
+    is matched; and a reply can be lost while the transition was made. An unanswered request is
+    therefore checked against the state reached before it is asked again (a transition is not
+    idempotent: asked twice, `shutdown` fails from `finalized`)."""
+    lifecycle = Lifecycle(node, target)
     try:
-        assert client.wait_for_service(timeout_sec=TIMEOUT_S)
-        deadline = time.monotonic() + TIMEOUT_S
-        while time.monotonic() < deadline:
-            future = client.call_async(ChangeState.Request(transition=Transition(label=label)))
-            if wait_until(future.done, 2.0):
-                return bool(future.result().success)
-        raise AssertionError(f"{target}/change_state did not answer {label!r}")
+        assert lifecycle.wait_ready(), f"{target}: no lifecycle services"
+        return lifecycle.transition(label)
     finally:
-        node.destroy_client(client)
+        node.destroy_client(lifecycle.change)
+        node.destroy_client(lifecycle.get)
 
 
 def test_a_component_is_seen_through_its_lifecycle_killed_offline_within_two_seconds_and_back(
