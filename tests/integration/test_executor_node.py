@@ -27,6 +27,7 @@ from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.qos import event_qos, latched_qos
 from tests.integration.component_stub_node import transitions
 from tests.integration.navigation_stub_node import endings, goals
+from tests.integration.robot_parts import ATTEMPT_S, GOAL_OF
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
 from world_description import Point
 
@@ -113,16 +114,29 @@ class Robot:
             return [(s.plan_id, s.state, s.last_completed_vertex, s.last_waypoint) for s in self.status]
 
     def state(self, component: str) -> str:
-        future = self.get_state[component].call_async(GetState.Request())
-        assert wait_until(future.done, TIMEOUT_S)
-        return str(future.result().current_state.label)
+        """The component's state, asked again while unanswered (the request is idempotent)."""
+        client = self.get_state[component]
+        deadline = time.monotonic() + TIMEOUT_S
+        while time.monotonic() < deadline:
+            future = client.call_async(GetState.Request())
+            if wait_until(future.done, ATTEMPT_S):
+                return str(future.result().current_state.label)
+            client.remove_pending_request(future)
+        raise AssertionError(f"{component}/get_state did not answer")
 
     def states(self) -> dict[str, str]:
         return {c: self.state(c) for c in self.components}
 
     def transition(self, component: str, label: str) -> None:
+        """A transition by label; a lost reply is checked against the state reached (Fast DDS may
+        drop the first replies to a new client), never asked twice blindly."""
         future = self.change_state[component].call_async(ChangeState.Request(transition=Transition(label=label)))
-        assert wait_until(future.done, TIMEOUT_S) and future.result().success
+        if wait_until(future.done, ATTEMPT_S):
+            assert future.result().success, (component, label)
+            return
+        self.change_state[component].remove_pending_request(future)
+        if self.state(component) != GOAL_OF[label]:
+            self.transition(component, label)
 
     def transitions_since(self, since_ns: int) -> list[tuple[str, str]]:
         return transitions([c.output() for c in self.components.values()], since_ns)
