@@ -128,15 +128,20 @@ class Robot:
         return {c: self.state(c) for c in self.components}
 
     def transition(self, component: str, label: str) -> None:
-        """A transition by label; a lost reply is checked against the state reached (Fast DDS may
-        drop the first replies to a new client), never asked twice blindly."""
-        future = self.change_state[component].call_async(ChangeState.Request(transition=Transition(label=label)))
-        if wait_until(future.done, ATTEMPT_S):
-            assert future.result().success, (component, label)
-            return
-        self.change_state[component].remove_pending_request(future)
-        if self.state(component) != GOAL_OF[label]:
-            self.transition(component, label)
+        """A transition by label. Fast DDS may drop the first replies to a new client, and on a
+        loaded machine a reply may just be late: while none has said success, the state reached
+        is read and, if it is not the goal, the request is sent again; any reply's success counts
+        (a late first one included, when the resent one then fails from the goal state)."""
+        client = self.change_state[component]
+        futures: list[Any] = []
+        deadline = time.monotonic() + TIMEOUT_S
+        while time.monotonic() < deadline:
+            futures.append(client.call_async(ChangeState.Request(transition=Transition(label=label))))
+            if wait_until(lambda: any(f.done() and f.result().success for f in futures), ATTEMPT_S):
+                return
+            if self.state(component) == GOAL_OF[label]:
+                return
+        raise AssertionError(f"{component} did not {label}: {[f.result() for f in futures if f.done()]}")
 
     def transitions_since(self, since_ns: int) -> list[tuple[str, str]]:
         return transitions([c.output() for c in self.components.values()], since_ns)
