@@ -11,7 +11,7 @@ from collections.abc import Iterable
 from typing import Any
 
 from coadapt.graph_spec import COMPONENT_MODULES  # which process module hosts which component
-from tests.integration.ros_env import ChildProcess, RosTest, Spinner
+from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
 
 TIMEOUT_S = 30.0
 ATTEMPT_S = 3.0  # one service call's wait before it is asked again
@@ -102,15 +102,32 @@ class Lifecycle:
         raise AssertionError(f"no answer from {client.srv_name}")
 
     def transition(self, label: str) -> bool:
-        """Change state by label; True when it succeeded. A lost answer is checked against the
-        state reached, not retried blindly (a transition is not idempotent)."""
+        """Change state by label; True when it succeeded. A transition is not idempotent, so an
+        unanswered request is checked against the state reached before it is asked again: Fast
+        DDS may drop the first replies to a new client, and a killed instance's service may take
+        the request. On a loaded machine a reply may be late rather than lost, so any reply's
+        success counts, and a resend refused after a late first request acted is read back."""
         from lifecycle_msgs.msg import Transition
         from lifecycle_msgs.srv import ChangeState
 
-        response = self._call(self.change, ChangeState.Request(transition=Transition(label=label)), ATTEMPT_S)
-        if response is None:
-            return self.state() == GOAL_OF[label] or self.transition(label)
-        return bool(response.success)
+        futures: list[Any] = []
+        deadline = time.monotonic() + TIMEOUT_S
+        try:
+            while time.monotonic() < deadline:
+                futures.append(self.change.call_async(ChangeState.Request(transition=Transition(label=label))))
+                wait_until(lambda: any(f.done() for f in futures), ATTEMPT_S)
+                answers = [f.result() for f in futures if f.done()]
+                if any(answer.success for answer in answers):
+                    return True
+                if answers:  # refused: by the one request, or a resend after a late first one acted
+                    return len(futures) > 1 and self.state() == GOAL_OF[label]
+                if self.state() == GOAL_OF[label]:
+                    return True
+            raise AssertionError(f"{self.component}/change_state did not answer {label!r}")
+        finally:
+            for future in futures:
+                if not future.done():
+                    self.change.remove_pending_request(future)
 
     def state(self) -> str:
         from lifecycle_msgs.srv import GetState

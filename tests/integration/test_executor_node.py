@@ -14,8 +14,6 @@ from typing import Any
 
 from coadapt_msgs.action import ExecuteInstructions
 from coadapt_msgs.msg import ExecutionStatus
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState, GetState
 from rclpy.context import Context
 from std_msgs.msg import Bool, Float64
 
@@ -27,7 +25,7 @@ from ros_interfaces.action_client import OrderedActionClient
 from ros_interfaces.qos import event_qos, latched_qos
 from tests.integration.component_stub_node import transitions
 from tests.integration.navigation_stub_node import endings, goals
-from tests.integration.robot_parts import ATTEMPT_S, GOAL_OF
+from tests.integration.robot_parts import Lifecycle
 from tests.integration.ros_env import ChildProcess, RosTest, Spinner, wait_until
 from world_description import Point
 
@@ -50,8 +48,7 @@ class Robot:
         self.deadlines: list[float] = []
         self.client = OrderedActionClient(node, ExecuteInstructions, "execute_instructions",
                                           feedback_sub_qos_profile=event_qos())
-        self.get_state = {c: node.create_client(GetState, f"{c}/get_state") for c in components}
-        self.change_state = {c: node.create_client(ChangeState, f"{c}/change_state") for c in components}
+        self.lifecycle = {c: Lifecycle(node, c) for c in components}
         node.create_subscription(ExecutionStatus, "execution/status", self._keep(self.status), latched_qos())
         node.create_subscription(Bool, "reconfiguring", lambda m: self._keep(self.reconfiguring)(m.data),
                                  latched_qos())
@@ -65,7 +62,7 @@ class Robot:
 
     def ready(self) -> None:
         assert wait_until(lambda: self.client.server_is_ready() and all(
-            c.service_is_ready() for c in [*self.get_state.values(), *self.change_state.values()]), TIMEOUT_S), \
+            lc.get.service_is_ready() and lc.change.service_is_ready() for lc in self.lifecycle.values()), TIMEOUT_S), \
             self.ros.logs()
         assert wait_until(lambda: self.statuses() != [], TIMEOUT_S), "no execution/status"
         # A server may see our request before its reply writer has matched our reader, and the
@@ -114,34 +111,13 @@ class Robot:
             return [(s.plan_id, s.state, s.last_completed_vertex, s.last_waypoint) for s in self.status]
 
     def state(self, component: str) -> str:
-        """The component's state, asked again while unanswered (the request is idempotent)."""
-        client = self.get_state[component]
-        deadline = time.monotonic() + TIMEOUT_S
-        while time.monotonic() < deadline:
-            future = client.call_async(GetState.Request())
-            if wait_until(future.done, ATTEMPT_S):
-                return str(future.result().current_state.label)
-            client.remove_pending_request(future)
-        raise AssertionError(f"{component}/get_state did not answer")
+        return self.lifecycle[component].state()
 
     def states(self) -> dict[str, str]:
         return {c: self.state(c) for c in self.components}
 
     def transition(self, component: str, label: str) -> None:
-        """A transition by label. Fast DDS may drop the first replies to a new client, and on a
-        loaded machine a reply may just be late: while none has said success, the state reached
-        is read and, if it is not the goal, the request is sent again; any reply's success counts
-        (a late first one included, when the resent one then fails from the goal state)."""
-        client = self.change_state[component]
-        futures: list[Any] = []
-        deadline = time.monotonic() + TIMEOUT_S
-        while time.monotonic() < deadline:
-            futures.append(client.call_async(ChangeState.Request(transition=Transition(label=label))))
-            if wait_until(lambda: any(f.done() and f.result().success for f in futures), ATTEMPT_S):
-                return
-            if self.state(component) == GOAL_OF[label]:
-                return
-        raise AssertionError(f"{component} did not {label}: {[f.result() for f in futures if f.done()]}")
+        assert self.lifecycle[component].transition(label), (component, label)
 
     def transitions_since(self, since_ns: int) -> list[tuple[str, str]]:
         return transitions([c.output() for c in self.components.values()], since_ns)
