@@ -16,9 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from rclpy.node import Node
-from rclpy.time_source import TimeSource
-
-USE_SIM_TIME = "use_sim_time"
+from rclpy.time_source import USE_SIM_TIME_NAME, TimeSource
 
 
 def _time_source(node: Node) -> TimeSource:
@@ -31,7 +29,7 @@ def _time_source(node: Node) -> TimeSource:
 def share_sim_clock(nodes: Sequence[Node]) -> int:
     """Drive the clocks of every sim-time node in `nodes` from the first one's /clock
     subscription; the others drop theirs. Returns how many subscriptions were dropped."""
-    on_sim_time = [node for node in nodes if node.get_parameter(USE_SIM_TIME).value is True]
+    on_sim_time = [node for node in nodes if node.get_parameter(USE_SIM_TIME_NAME).value is True]
     if len(on_sim_time) < 2:
         return 0
     driver = _time_source(on_sim_time[0])
