@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-import secrets
 import stat
-import tempfile
 from pathlib import Path
 
 from world_description.input_files import quoted
@@ -69,7 +67,7 @@ def write_atomically(path: Path, data: bytes, option: str) -> None:
 def _create_temporary(path: Path) -> tuple[int, str]:
     """A new file beside `path` under a name no one else has, open for writing."""
     while True:
-        temporary = str(path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp")
+        temporary = str(path.parent / f".{path.name}.{os.urandom(6).hex()}.tmp")
         try:
             return os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), temporary
         except FileExistsError:
@@ -94,7 +92,7 @@ def _probe(folder: Path, option: str, target: Path) -> None:
     if not existing.is_dir():
         raise OutputPathError(f"{option}: cannot write {target}: {existing} is not a directory")
     try:
-        fd, probe = tempfile.mkstemp(dir=existing, prefix=".coadapt-probe-")
+        fd, probe = _create_temporary(existing / "coadapt-probe")
     except OSError as exc:
         raise OutputPathError(f"{option}: cannot write {target}: {exc.strerror or exc}") from None
     os.close(fd)

@@ -6,6 +6,7 @@ legal configuration. Offline components can never be chosen.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 
 import clingo
@@ -52,7 +53,14 @@ def asp_program(style: ArchitecturalStyle, offline: Iterable[str] = (),
 
 def synthesize(style: ArchitecturalStyle, offline: Iterable[str] = (),
                forbidden_speeds: Iterable[float] = ()) -> list[Configuration]:
-    """Every legal configuration, sorted by id for a stable order."""
+    """Every legal configuration, sorted by id for a stable order. Solved once per style and
+    sets (a cold `coadapt plan` asks five times, ~2 ms each)."""
+    return list(_solved(style, frozenset(offline), frozenset(forbidden_speeds)))
+
+
+@functools.lru_cache(maxsize=64)
+def _solved(style: ArchitecturalStyle, offline: frozenset[str],
+            forbidden_speeds: frozenset[float]) -> tuple[Configuration, ...]:
     control = clingo.Control(["0", "--warn=none"])
     control.add("base", [], asp_program(style, offline, forbidden_speeds))
     control.ground([("base", [])])
@@ -71,7 +79,7 @@ def synthesize(style: ArchitecturalStyle, offline: Iterable[str] = (),
         configurations.append(Configuration(style.configuration_id(chosen, speed), chosen, speed))
 
     control.solve(on_model=on_model)
-    return sorted(configurations, key=lambda c: c.id)
+    return tuple(sorted(configurations, key=lambda c: c.id))
 
 
 def _speed_code(speed_mps: float) -> int:
