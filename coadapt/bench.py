@@ -83,10 +83,13 @@ class ColdReport:
     ratio: float  # median / TARGET_COLD_S
     target_pass: bool
     errors: list[str] = field(default_factory=list)
-    # the floor under that median, each the median of as many fresh processes: the bare
-    # interpreter, and the interpreter importing the command line (no map read, no plan)
+    # the floor under that median, each the median of as many fresh processes started as
+    # bin/coadapt starts `plan` (once, no ROS re-exec): the bare interpreter, the interpreter
+    # importing the command line (no map read, no plan), and importing Storm (which the
+    # command's helper process does meanwhile, storm_helper)
     startup_s: float = math.inf
     imports_s: float = math.inf
+    storm_import_s: float = math.inf
 
 
 @dataclass
@@ -314,17 +317,20 @@ def _bench_cold(path: Path, runs: int, paths: int, seed: int) -> ColdReport:
             continue
         times.append(elapsed)
     median = float(np.median(times)) if times else math.inf
-    floors = [_median_process_s([sys.executable, "-c", code], runs) for code in ("pass", "import coadapt.cli")]
+    floors = [_median_process_s([sys.executable, "-c", code], runs)
+              for code in ("pass", "import coadapt.cli", "import stormpy")]
     return ColdReport(world.name, len(times), median, max(times, default=math.inf), median / TARGET_COLD_S,
                       median <= TARGET_COLD_S, errors, *floors)
 
 
 def _median_process_s(command: list[str], runs: int) -> float:
-    """Median wall time of `runs` fresh processes running `command`, start to exit."""
+    """Median wall time of `runs` fresh processes running `command`, start to exit, started
+    once as bin/coadapt starts `plan` (without the ROS wheels' re-exec)."""
+    env = {**_as_from_a_shell(), "_ROS_WHEELS_BOOTSTRAP_COMPLETE": "1"}
     times = []
     for _ in range(runs):
         started = time.perf_counter()
-        subprocess.run(command, capture_output=True, check=True, env=_as_from_a_shell())
+        subprocess.run(command, capture_output=True, check=True, env=env)
         times.append(time.perf_counter() - started)
     return float(np.median(times))
 
@@ -341,9 +347,10 @@ def _print_cold(report: ColdReport, paths: int, cpu: str) -> None:
         print(f"  ERROR {error}")
     print(f"  median {report.median_s:.3f} s, max {report.max_s:.3f} s; target median <= {TARGET_COLD_S:g} s: "
           f"{report.ratio:.2f} of it, {'PASS' if report.target_pass else 'FAIL'}")
-    print(f"  floor: the interpreter alone {report.startup_s:.3f} s, importing the command line "
-          f"{report.imports_s:.3f} s (median; stormpy and clingo most), leaving "
-          f"{report.median_s - report.imports_s:.3f} s to read the map and plan")
+    print(f"  floor (medians, Python started once): the interpreter alone {report.startup_s:.3f} s, importing "
+          f"the command line {report.imports_s:.3f} s (while its helper imports Storm, "
+          f"{report.storm_import_s:.3f} s alone), leaving {report.median_s - report.imports_s:.3f} s "
+          "to read the map and plan")
     print(flush=True)
 
 

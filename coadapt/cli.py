@@ -25,12 +25,12 @@ try:  # Storm, clingo and networkx take ~0.3 s to import: a Ctrl-C then is no tr
     from adaptation_manager.errors import InvalidInputError
     from adaptation_manager.knowledge.architecture import ArchitecturalStyle, load_style
     from adaptation_manager.knowledge.environment import EnvironmentModel, load_derived_model
+    from adaptation_manager.knowledge.power import load_power_model
     from adaptation_manager.planning.budget import PlanningBudgetExceeded, start_worker_server
     from adaptation_manager.planning.configuration_synthesis import synthesize
     from adaptation_manager.planning.plan import MODES, Plan
-    from adaptation_manager.planning.planner import Planner, PlanRequest
+    from adaptation_manager.planning.planner import Planner, PlanRequest, reconfigurations_ahead
     from coadapt.perturbation_syntax import PerturbationSyntaxError
-    from coadapt.prism_export import export_prism
     from coadapt.scenario import Scenario, load_scenario
     from world_description import MapError, WorldMap, load_map
     from world_description.input_files import InputFileError
@@ -111,15 +111,24 @@ class _Parser(argparse.ArgumentParser):
         super().error(shorten(message))
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The whole command line, or (given `command`) every command listed but only that one's
+    options added: argparse builds a hundred options in ~10 ms of a cold `plan` otherwise."""
     parser = _Parser(prog="coadapt", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    for each, (options, summary) in COMMANDS.items():
+        subparser = sub.add_parser(each, help=summary, usage=USAGES.get(each))
+        if command is None or command == each:
+            options(subparser)
+    return parser
 
-    configs = sub.add_parser("configs", help="list the legal configurations")
+
+def _configs_options(configs: argparse.ArgumentParser) -> None:
     _world_options(configs)
     configs.add_argument("--json", action="store_true", help="print JSON")
 
-    plan = sub.add_parser("plan", help="plan a co-adapted configuration and path")
+
+def _plan_options(plan: argparse.ArgumentParser) -> None:
     plan.add_argument("--scenario", type=Path, help="scenario file (command-line options override it)")
     _world_options(plan)
     plan.add_argument("--start", type=name, help="waypoint the robot is at")
@@ -139,7 +148,8 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--timeout", type=finite_float, metavar="S",
                       help="planning budget in seconds; exit 3 when it runs out (default: none)")
 
-    trav = sub.add_parser("traverse", help="drive the simulated robot along an edge or path (no ROS)")
+
+def _traverse_options(trav: argparse.ArgumentParser) -> None:
     trav.add_argument("--map", type=Path, help="map file; default: the shipped building")
     trav.add_argument("--from", dest="source", type=name, required=True, metavar="W", help="start waypoint")
     trav.add_argument("--to", dest="target", type=name, required=True, metavar="W", help="end waypoint (shortest path)")
@@ -155,22 +165,23 @@ def build_parser() -> argparse.ArgumentParser:
                       help="write the edge's measured statistics as a map 'statistics' entry (JSON)")
     trav.add_argument("--json", action="store_true")
 
-    from coadapt.calibrate_options import add_arguments as calibrate_arguments
-    calibrate_arguments(sub.add_parser("calibrate", help="learn the map's edge statistics from the simulator "
-                                                         "(every edge and configuration, N trials)"), integer)
 
-    demo = sub.add_parser("demo", help="the main job: a mission over DDS whose corridor goes dark, with "
-                                       "co-adaptation and with adaptation off, side by side")
+def _calibrate_options(calibrate: argparse.ArgumentParser) -> None:
+    from coadapt.calibrate_options import add_arguments
+    add_arguments(calibrate, integer)
+
+
+def _demo_options(demo: argparse.ArgumentParser) -> None:
     demo.add_argument("--out", type=Path, metavar="DIR",
                       help="where both runs' summaries, trajectory PNGs and logs go (default: ./coadapt-demo-<time>)")
     demo.add_argument("--rtf", type=finite_float, default=5.0, metavar="X", help="real-time factor (default 5)")
     demo.add_argument("--domain-id", type=integer, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 0)")
-    plan_demo = sub.add_parser("plan-demo", help="the planner alone: plan a mission, perturb it, re-plan "
-                                                 "(co-adaptation vs baseline) and simulate each plan headless")
+
+def _plan_demo_options(plan_demo: argparse.ArgumentParser) -> None:
     plan_demo.add_argument("--scenario", type=Path,
                            help="scenario file (default: config/scenarios/kinect_failure.json)")
 
-    run = sub.add_parser("run", help="run a mission on the whole node stack (simulator, components, manager)")
+def _run_options(run: argparse.ArgumentParser) -> None:
     run.add_argument("--scenario", type=Path, help="scenario file (command-line options override it)")
     run.add_argument("--map", type=Path, help="map file; default: the scenario's, else the shipped building")
     run.add_argument("--start", type=name, help="waypoint the robot starts at")
@@ -195,19 +206,19 @@ def build_parser() -> argparse.ArgumentParser:
                      help="where the summary, trajectory PNG and logs go (default: ./coadapt-run-<time>)")
     run.add_argument("--json", action="store_true", help="print the outcome as one JSON object")
 
-    perturb = sub.add_parser("perturb", help="inject one perturbation into a running `coadapt run`",
-                             usage="coadapt perturb [-h] [--domain-id N] KIND [ARGS ...]")
+def _perturb_options(perturb: argparse.ArgumentParser) -> None:
     perturb.add_argument("words", nargs="+", metavar="KIND [ARGS ...]",
                          help="lights-off A B | lights-on A B | sensor-fail lidar|kinect|camera | kill NODE | "
                               "obstacle A B | obstacle X Y | battery MWH")
     perturb.add_argument("--domain-id", type=integer, metavar="N", help="ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID or 0)")
 
-    graph = sub.add_parser("ig", help="parse and check an instruction graph (CP3 text or JSON vertices) "
-                                      "without running it")
+
+def _graph_options(graph: argparse.ArgumentParser) -> None:
     graph.add_argument("file", type=Path, metavar="FILE", help="a CP3 .ig file, or JSON vertices or a plan")
     graph.add_argument("--json", action="store_true", help="print the checked program as JSON")
 
-    bench = sub.add_parser("bench", help="benchmark the planner (see scripts/bench_planner.py)")
+
+def _bench_options(bench: argparse.ArgumentParser) -> None:
     bench.add_argument("--missions", type=int_between(1, MAX_MISSIONS), default=30)
     bench.add_argument("--paths", type=int_between(1, MAX_PATHS), default=10)
     bench.add_argument("--seed", type=int_between(0, MAX_SEED), default=1)
@@ -215,11 +226,11 @@ def build_parser() -> argparse.ArgumentParser:
                        help="monolithic missions on the CP3 map (0 to skip)")
     bench.add_argument("--json", action="store_true")
 
-    evaluate = sub.add_parser("evaluate", help="the paper's experiments at scale")
-    experiments = evaluate.add_subparsers(dest="experiment", required=True)
+
+def _evaluate_options(evaluate: argparse.ArgumentParser) -> None:
     from coadapt.evaluate_command import add_arguments
+    experiments = evaluate.add_subparsers(dest="experiment", required=True)
     add_arguments(experiments.add_parser("planner", help="the planner sweep (Figure 5, Table 3), planner alone"))
-    return parser
 
 
 def _world_options(parser: argparse.ArgumentParser) -> None:
@@ -229,10 +240,34 @@ def _world_options(parser: argparse.ArgumentParser) -> None:
                         help="edge A-B is dark (repeatable)")
 
 
+
+Options = Callable[[argparse.ArgumentParser], None]
+# each command: what adds its options, and its help as `coadapt -h` lists it
+COMMANDS: dict[str, tuple[Options, str]] = {
+    "configs": (_configs_options, "list the legal configurations"),
+    "plan": (_plan_options, "plan a co-adapted configuration and path"),
+    "traverse": (_traverse_options, "drive the simulated robot along an edge or path (no ROS)"),
+    "calibrate": (_calibrate_options, "learn the map's edge statistics from the simulator "
+                                      "(every edge and configuration, N trials)"),
+    "demo": (_demo_options, "the main job: a mission over DDS whose corridor goes dark, with "
+                            "co-adaptation and with adaptation off, side by side"),
+    "plan-demo": (_plan_demo_options, "the planner alone: plan a mission, perturb it, re-plan "
+                                      "(co-adaptation vs baseline) and simulate each plan headless"),
+    "run": (_run_options, "run a mission on the whole node stack (simulator, components, manager)"),
+    "perturb": (_perturb_options, "inject one perturbation into a running `coadapt run`"),
+    "ig": (_graph_options, "parse and check an instruction graph (CP3 text or JSON vertices) "
+                           "without running it"),
+    "bench": (_bench_options, "benchmark the planner (see scripts/bench_planner.py)"),
+    "evaluate": (_evaluate_options, "the paper's experiments at scale"),
+}
+USAGES = {"perturb": "coadapt perturb [-h] [--domain-id N] KIND [ARGS ...]"}
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; every way out is an exit status with at most one line on stderr."""
+    words = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = build_parser().parse_args(argv)
+        args = build_parser(words[0] if words and words[0] in COMMANDS else None).parse_args(words)
     except SystemExit as exc:  # --help, or a usage error argparse has already printed
         return exc.code if isinstance(exc.code, int) else EXIT_INVALID
     name = f"coadapt {args.command}"
@@ -447,10 +482,13 @@ def _plan(args: argparse.Namespace) -> int:
     if args.mode == "monolithic":  # its Storm worker's server imports Storm while the map loads
         start_worker_server()
     scenario = load_scenario(args.scenario) if args.scenario else Scenario()
-    style = load_style()  # read once, for the map's checks and the planner
+    style, power = load_style(), load_power_model()  # read once, for the map's checks and the planner
+    # a cold process plans the reconfigurations in its Storm helper while it reads the map
+    early = reconfigurations_ahead(style, power, args.config or scenario.configuration,
+                                   tuple(args.offline) or scenario.offline)
     world = _load_world(args.map or scenario.map, style)
     request = _request(args, scenario)
-    planner = Planner(world, style=style)
+    planner = Planner(world, style=style, power=power, early_reconfigurations=early)
     try:
         plan = interruptible(lambda: planner.plan(request))
     finally:
@@ -516,6 +554,7 @@ def _export_prism(plan: Plan, directory: Path) -> None:
     """export_prism, its OSErrors as one line; a folder it made and left empty is removed."""
     existed = directory.exists()
     try:
+        from coadapt.prism_export import export_prism  # ~4 ms of every cold `plan` otherwise
         export_prism(plan.artifacts, directory)
     except OSError as exc:
         if not existed:

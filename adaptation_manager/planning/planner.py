@@ -13,7 +13,7 @@ import dataclasses
 import itertools
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 
 from adaptation_manager.errors import InvalidInputError, ModelCheckingError
@@ -40,6 +40,7 @@ from adaptation_manager.knowledge.utility import (
     selection_scores,
     utility,
 )
+from adaptation_manager.planning.background import Pending, in_background
 from adaptation_manager.planning.budget import Deadline, solve_in_worker
 from adaptation_manager.planning.configuration_synthesis import synthesize
 from adaptation_manager.planning.paths import (
@@ -101,6 +102,28 @@ REWARD_OF = {"time": "time", "energy": "energy", "safety": "risk"}
 WHOLE_MAP_RISK_FLOOR = 1e-9
 
 
+ReconfigurationKey = tuple[str, frozenset[str]]  # the current configuration's id, the offline set
+
+
+def reconfigurations_ahead(style: ArchitecturalStyle, power: PowerModel, configuration_id: str | None,
+                           offline: Iterable[str]) -> dict[ReconfigurationKey, Pending[ReconfigurationPlans]]:
+    """The reconfiguration planning a request from `configuration_id` (None: the style's default)
+    with `offline` will need, started in the background (background.in_background) so that a
+    cold `coadapt plan` plans it while it reads the map; hand it to Planner(early_reconfigurations=).
+    Nothing is started for inputs the request will reject, or for an empty set of targets."""
+    try:
+        offline_set = style.check_components(list(offline), "offline")
+        current = find_configuration(synthesize(style), configuration_id or style.default_configuration, "config")
+    except InvalidInputError:
+        return {}
+    targets = synthesize(style, offline_set)
+    if not targets:
+        return {}
+    status = ArchitectureModel.running(style, current, offline_set).status
+    return {(current.id, offline_set): in_background(plan_reconfigurations, style, power, status,
+                                                     current.speed_mps, targets)}
+
+
 @dataclass(frozen=True)
 class RouteModels:
     """The candidate routes of one request as the planner solves them: every feasible plan of
@@ -129,13 +152,15 @@ class Planner:
     # how the whole-map model's Storm worker starts (budget.solve_in_worker; None: forkserver, safe
     # with threads); a benchmark without threads passes "fork" to count the worker's memory as its own
     worker_start_method: str | None = None
+    # reconfiguration planning started before the map was read (reconfigurations_ahead)
+    early_reconfigurations: Mapping[ReconfigurationKey, Pending[ReconfigurationPlans]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.power.check_components(self.style)  # the files name the style's components
         self.derived.check_components(self.style)
         self.configuration_space = synthesize(self.style)
         self._legal: dict[frozenset[str], list[Configuration]] = {}
-        self._reconfigurations: dict[tuple[str, frozenset[str]], ReconfigurationPlans] = {}
+        self._reconfigurations: dict[ReconfigurationKey, ReconfigurationPlans] = {}
         self._draws: dict[str, float] = {}  # moving draw per configuration, mWh per second
         self.road_map = road_map(self.world)  # what path searches read, without networkx
 
@@ -171,10 +196,14 @@ class Planner:
         key = (current.id, offline)
         found = self._reconfigurations.get(key)
         if found is None:
-            architecture = ArchitectureModel.running(self.style, current, offline)
-            found = self._reconfigurations[key] = plan_reconfigurations(
-                self.style, self.power, architecture.status, current.speed_mps,
-                self.legal_configurations(offline))
+            early = self.early_reconfigurations.get(key)
+            if early is not None:  # the stage's time is then only the wait for it
+                found = early.result()
+            else:
+                architecture = ArchitectureModel.running(self.style, current, offline)
+                found = plan_reconfigurations(self.style, self.power, architecture.status, current.speed_mps,
+                                              self.legal_configurations(offline))
+            self._reconfigurations[key] = found
         return found
 
     def environment(self, request: PlanRequest) -> EnvironmentModel:

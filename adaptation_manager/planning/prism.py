@@ -6,8 +6,6 @@ assembled by string concatenation scattered over the planner.
 
 from __future__ import annotations
 
-import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -125,23 +123,3 @@ def choose(selector: str, values: Sequence[tuple[int, str]]) -> str:
         test = " | ".join(f"{selector}={k}" for k in keys)
         expr = f"(({test}) ? {value} : {expr})"
     return expr
-
-
-def number(value: float) -> str:
-    """A PRISM numeric literal that reads back as exactly `value`.
-
-    Integral values below 2**31 become integer literals (PRISM reads those with Java's
-    `Integer.parseInt`); every other value is Python's shortest round-trip form, `repr`,
-    which always matches the double literal of PRISM's grammar, digits with an optional
-    point and exponent such as `0.30000000000000004`, `3e-18` or `1e+300` (PRISM manual,
-    "The PRISM Language / Expressions"; `REG_DOUBLE` in PRISM's parser). PRISM has no
-    literal for infinity or NaN, and Storm cannot read a subnormal value back (its
-    expression evaluator rejects the text it prints for one), so those are refused rather
-    than silently rounded."""
-    if not math.isfinite(value):
-        raise ValueError(f"PRISM has no literal for {value!r}")
-    if value != 0 and abs(value) < sys.float_info.min:
-        raise ValueError(f"{value!r} is below the smallest normal double; Storm cannot read it")
-    if float(value).is_integer() and abs(value) < 2**31:
-        return str(int(value))
-    return repr(float(value))

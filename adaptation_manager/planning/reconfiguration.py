@@ -19,7 +19,7 @@ import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from adaptation_manager.knowledge.architecture import (
     ArchitecturalStyle,
@@ -27,17 +27,11 @@ from adaptation_manager.knowledge.architecture import (
     Configuration,
 )
 from adaptation_manager.knowledge.power import SECONDS_PER_HOUR, PowerModel
-from adaptation_manager.planning.prism import (
-    Command,
-    IntVariable,
-    Module,
-    PrismModel,
-    RewardItem,
-    RewardStructure,
-    Update,
-    number,
-)
+from adaptation_manager.planning.prism_literals import number
 from adaptation_manager.planning.storm import SparseMdp
+
+if TYPE_CHECKING:
+    from adaptation_manager.planning.prism import PrismModel
 
 
 @dataclass(frozen=True)
@@ -79,6 +73,15 @@ def _var(component: str) -> str:
 def reconfiguration_model(style: ArchitecturalStyle, power: PowerModel,
                           status: Mapping[str, ComponentStatus], speed_mps: float,
                           targets: Sequence[Configuration]) -> tuple[PrismModel, dict[str, str]]:
+    from adaptation_manager.planning.prism import (  # rendered for export only: not on the hot path
+        Command,
+        IntVariable,
+        Module,
+        PrismModel,
+        RewardItem,
+        RewardStructure,
+        Update,
+    )
     names = style.component_names
     turns = _turns(style, status)
     speed_turn = len(turns)
@@ -150,22 +153,26 @@ def plan_reconfigurations(style: ArchitecturalStyle, power: PowerModel,
     model = reconfiguration_mdp(style, power, status, speed_mps, targets)
     plans: dict[str, Reconfiguration] = {}
     values: dict[str, float] = {}
-    for k, target in enumerate(targets):
-        time_s, choice = model.mdp.minimum_with_policy("cost", _goal(k), INITIAL_STATE)
+    optima = model.mdp.minimum_runs("cost", [_goal(k) for k in range(len(targets))], INITIAL_STATE)
+    for target, (time_s, policy_run) in zip(targets, optima, strict=True):
         values[target.id] = time_s
         if math.isinf(time_s):
             continue
-        run = _run(model.choices, choice, model.goals[k])
+        run = [model.choices[state][choice] for state, choice in policy_run]
         # the model is deterministic, so the energy under the policy is the sum along its run
         energy = sum(step.energy_mwh for step in run)
         plans[target.id] = Reconfiguration(
             target.id, tuple(step.primitive for step in run if step.primitive is not None), time_s, energy)
 
-    status, targets = dict(status), list(targets)  # as planned, whatever the caller changes later
-
-    def render() -> str:
-        return reconfiguration_model(style, power, status, speed_mps, targets)[0].render()
+    # as planned, whatever the caller changes later; a partial, not a closure, so that the plans
+    # pickle (they are planned in a helper process, see background)
+    render = functools.partial(_render, style, power, dict(status), speed_mps, list(targets))
     return ReconfigurationPlans(plans, render, _properties(targets), values, model.mdp.states)
+
+
+def _render(style: ArchitecturalStyle, power: PowerModel, status: Mapping[str, ComponentStatus],
+            speed_mps: float, targets: Sequence[Configuration]) -> str:
+    return reconfiguration_model(style, power, status, speed_mps, targets)[0].render()
 
 
 INITIAL_STATE = 0
@@ -182,12 +189,11 @@ class _Choice(NamedTuple):
 
 @dataclass(frozen=True)
 class ReconfigurationMdp:
-    """The sparse model, each state's choices in the order they were added, and the states
-    where each target's formula holds."""
+    """The sparse model (label `conf_k` where target k's formula holds), and each state's
+    choices in the order they were added."""
 
     mdp: SparseMdp
     choices: list[list[_Choice]]
-    goals: list[set[int]]
 
 
 def _goal(k: int) -> str:
@@ -215,7 +221,6 @@ def reconfiguration_mdp(style: ArchitecturalStyle, power: PowerModel,
     per_step = step / SECONDS_PER_HOUR
     standby = [power.components_mwh_per_h.get(c, (0.0, 0.0)) for c in names]
     enabled = int(ComponentStatus.ENABLED)
-    goals: list[set[int]] = [set() for _ in targets]
     targets_at: dict[tuple[tuple[bool, ...], int], list[int]] = {}
     for k, target in enumerate(targets):
         key = (tuple(target.enables(c) for c in names), _speed_index(style, target.speed_mps))
@@ -248,7 +253,6 @@ def reconfiguration_mdp(style: ArchitecturalStyle, power: PowerModel,
         steps_of.append([])
         for k in targets_at.get((tuple(s == enabled for s in statuses), speed), ()):
             mdp.label(state, _goal(k))
-            goals[k].add(state)
         if turn < speed_turn:
             primitive, i, after = toggles[turn]
             draw = draws.get(statuses)
@@ -262,22 +266,7 @@ def reconfiguration_mdp(style: ArchitecturalStyle, power: PowerModel,
                 if i != speed:
                     add(state, primitive, (statuses, i, turn + 1), no_reward)
         add(state, None, (statuses, speed, turn + 1 if turn <= speed_turn else turn), no_reward)
-    return ReconfigurationMdp(mdp, steps_of, goals)
-
-
-def _run(steps_of: Sequence[Sequence[_Choice]], choice: Callable[[int], int], goal: set[int]) -> list[_Choice]:
-    """The choices the policy takes from the initial state until the target holds."""
-    run: list[_Choice] = []
-    state = INITIAL_STATE
-    for _ in range(len(steps_of)):
-        if state in goal:
-            break
-        taken = steps_of[state][choice(state)]
-        run.append(taken)
-        if taken.successor == state:
-            break
-        state = taken.successor
-    return run
+    return ReconfigurationMdp(mdp, steps_of)
 
 
 def _turns(style: ArchitecturalStyle, status: Mapping[str, ComponentStatus]) -> list[tuple[str, str]]:

@@ -1,7 +1,9 @@
 """The only module that imports stormpy: build a PRISM model, check it, read policies back.
 
 Results come back as the project's own types: values, and a policy read as the sequence of
-action labels and variable valuations along a run of the model.
+action labels and variable valuations along a run of the model. stormpy is imported when a
+model is first checked, not with this module: a cold `coadapt plan` imports it (~70 ms) in a
+helper process meanwhile and sends the sparse checks there (background, storm_helper).
 """
 
 from __future__ import annotations
@@ -11,16 +13,19 @@ import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
-
-import stormpy
-import stormpy.developer
-from stormpy.developer import storage
-from stormpy.developer.storage import BitVector
+from typing import Any, NamedTuple
 
 from adaptation_manager.errors import ModelCheckingError
+from adaptation_manager.planning.background import in_background
 
 Valuation = dict[str, Any]
+
+
+def import_storm() -> Any:
+    """stormpy, imported on first use."""
+    import stormpy
+    import stormpy.developer  # the subsystem builder, storage
+    return stormpy
 
 
 @dataclass(frozen=True)
@@ -35,6 +40,7 @@ class Step:
 
 def _parse_program(text: str) -> Any:
     """PRISM text to a Storm program without touching the disk (stormpy parses paths only)."""
+    stormpy = import_storm()
     fd = os.memfd_create("coadapt-model.prism")
     try:
         os.write(fd, text.encode())
@@ -59,6 +65,7 @@ class CheckedModel:
         """Parse and build PRISM text with its named properties. `initial_values` fill in
         variables Storm leaves out of a state's valuation, which it does for variables no
         transition ever changes."""
+        stormpy = import_storm()
         try:
             program = _parse_program(text)
             parsed = stormpy.parse_properties(";".join(properties.values()), program)
@@ -85,7 +92,8 @@ class CheckedModel:
         choice plus the expected value of its successors equals the state's value."""
         reward = self._reward_model_of(name)
         matrix = self.model.transition_matrix
-        keep = BitVector(matrix.nr_rows, False)
+        bit_vector = import_storm().developer.storage.BitVector
+        keep = bit_vector(matrix.nr_rows, False)
         for state in range(self.states):
             target = values[state]
             first, last = matrix.get_row_group_start(state), matrix.get_row_group_end(state)
@@ -102,9 +110,10 @@ class CheckedModel:
 
     def restricted(self, choices: Any) -> CheckedModel:
         """The same model with only the given choices (every state kept, numbering unchanged)."""
-        options = stormpy.developer.SubsystemBuilderOptions()
-        result = stormpy.developer.build_subsystem(
-            self.model, BitVector(self.states, True), choices, True, options)
+        developer = import_storm().developer
+        options = developer.SubsystemBuilderOptions()
+        result = developer.build_subsystem(
+            self.model, developer.storage.BitVector(self.states, True), choices, True, options)
         mapping = list(result.new_to_old_state_index_mapping)
         if mapping != list(range(self.states)):
             raise ModelCheckingError("restricting the model renumbered its states")
@@ -156,7 +165,7 @@ class CheckedModel:
 
     def optimise_all(self, name: str) -> tuple[list[float], Any]:
         """The optimal value of an optimising property from every state, and the policy."""
-        result = stormpy.model_checking(self.model, self.properties[name], extract_scheduler=True)
+        result = import_storm().model_checking(self.model, self.properties[name], extract_scheduler=True)
         return [_finite_or_inf(v) for v in result.get_value_vector()], result.get_scheduler()
 
     def successor_by_label(self, state: int, label: str) -> int:
@@ -208,83 +217,137 @@ def _finite_or_inf(value: Any) -> float:
     return math.inf if math.isinf(number) or number > 1e300 else number
 
 
+Transitions = list[tuple[int, float]]
+
+
+class SparseModel(NamedTuple):
+    """An MDP as plain data (so that it pickles to a helper process): each state's choices, each
+    its (successor, probability) pairs and its reward in each named structure; the states each
+    label holds in."""
+
+    reward_names: tuple[str, ...]
+    choices: list[list[tuple[Transitions, tuple[float, ...]]]]
+    labels: dict[str, list[int]]
+
+
+class Optimum(NamedTuple):
+    """`R{reward}min=? [F "label"]`: the value from every state, or from one start state with
+    the optimal policy's run from there (each step a (state, choice index) pair)."""
+
+    values: list[float]
+    run: list[tuple[int, int]]
+
+
 class SparseMdp:
     """An MDP given directly as states, choices and per-choice rewards, checked by Storm's sparse
     engine without a PRISM parse or build (the planner's hot path; the PRISM text of the same
     model stays the exported form). States without a choice get a zero-reward self-loop."""
 
     def __init__(self, reward_names: Sequence[str]) -> None:
-        self.reward_names = tuple(reward_names)
-        self._choices: list[list[tuple[list[tuple[int, float]], tuple[float, ...]]]] = []
-        self._labels: dict[str, list[int]] = {"goal": []}
-        self._model: Any = None
+        self.model = SparseModel(tuple(reward_names), [], {"goal": []})
 
     def add_state(self) -> int:
-        self._choices.append([])
-        return len(self._choices) - 1
+        self.model.choices.append([])
+        return len(self.model.choices) - 1
 
     def add_choice(self, state: int, transitions: Sequence[tuple[int, float]], rewards: Sequence[float]) -> None:
-        self._choices[state].append((sorted(transitions), tuple(rewards)))
+        self.model.choices[state].append((sorted(transitions), tuple(rewards)))
 
     def label_goal(self, state: int) -> None:
         self.label(state, "goal")
 
     def label(self, state: int, name: str) -> None:
         """Give `state` the label `name` (a property's target, `F "name"`)."""
-        self._labels.setdefault(name, []).append(state)
+        self.model.labels.setdefault(name, []).append(state)
 
     @property
     def states(self) -> int:
-        return len(self._choices)
-
-    def _built(self) -> Any:
-        if self._model is None:
-            # dimensions forced: inferred from the entries, a model whose every transition leads
-            # to state 0 (a one-edge route into the goal) would have one column and lose states
-            rows = sum(max(1, len(choices)) for choices in self._choices)
-            entries = sum(len(t) for choices in self._choices for t, _ in choices or [([(0, 1.0)], ())])
-            builder = storage.SparseMatrixBuilder(rows, self.states, entries, True, True, self.states)
-            rewards: list[list[float]] = [[] for _ in self.reward_names]
-            row = 0
-            for state, choices in enumerate(self._choices):
-                builder.new_row_group(row)
-                for transitions, earned in choices or [([(state, 1.0)], (0.0,) * len(self.reward_names))]:
-                    for column, probability in transitions:
-                        builder.add_next_value(row, column, probability)
-                    for vector, value in zip(rewards, earned, strict=True):
-                        vector.append(value)
-                    row += 1
-            labeling = storage.StateLabeling(self.states)
-            for name, states in self._labels.items():
-                labeling.add_label(name)
-                for state in states:
-                    labeling.add_label_to_state(name, state)
-            components = storage.SparseModelComponents(
-                transition_matrix=builder.build(), state_labeling=labeling,
-                reward_models={name: storage.SparseRewardModel(optional_state_action_reward_vector=vector)
-                               for name, vector in zip(self.reward_names, rewards, strict=True)})
-            self._model = storage.SparseMdp(components)
-        return self._model
+        return len(self.model.choices)
 
     def minimum_to_goal(self, reward: str) -> list[float]:
         """`R{reward}min=? [F "goal"]` from every state (infinite where the goal cannot be
         reached with certainty)."""
-        result = self._check(f'R{{"{reward}"}}min=? [F "goal"]', False)
-        return [_finite_or_inf(v) for v in result.get_value_vector()]
+        return self._solve(reward, ["goal"], None)[0].values
 
-    def minimum_with_policy(self, reward: str, label: str, state: int) -> tuple[float, Callable[[int], int]]:
-        """`R{reward}min=? [F "label"]` from `state`, and the policy attaining it: for a state,
-        the index (in the order they were added) of the choice it takes there."""
-        result = self._check(f'R{{"{reward}"}}min=? [F "{label}"]', True)
-        scheduler = result.get_scheduler()
+    def minimum_runs(self, reward: str, labels: Sequence[str], start: int) -> list[tuple[float, list[tuple[int, int]]]]:
+        """For each label, `R{reward}min=? [F "label"]` from `start` and the optimal policy's run
+        from there until the label holds: (state, index of the choice taken, in the order the
+        choices were added) per step. Every choice must have one successor."""
+        return [(optimum.values[0], optimum.run) for optimum in self._solve(reward, labels, start)]
 
-        def choice(state: int) -> int:
-            return int(scheduler.get_choice(state).get_deterministic_choice())
-        return _finite_or_inf(result.get_value(state)), choice
+    def _solve(self, reward: str, labels: Sequence[str], start: int | None) -> list[Optimum]:
+        return in_background(solve_sparse, self.model, reward, list(labels), start).result()
 
-    def _check(self, property_text: str, extract_scheduler: bool) -> Any:
-        prop = stormpy.parse_properties(property_text)[0]
+
+def solve_sparse(model: SparseModel, reward: str, labels: Sequence[str], start: int | None) -> list[Optimum]:
+    """SparseMdp's checks of `model`, built and checked by Storm (here or in a helper)."""
+    return _check_all(model, _storm_model(model), reward, labels, start)
+
+
+def _check_all(model: SparseModel, built: Any, reward: str, labels: Sequence[str],
+               start: int | None) -> list[Optimum]:
+    stormpy = import_storm()
+    answers = []
+    for label in labels:
+        prop = stormpy.parse_properties(f'R{{"{reward}"}}min=? [F "{label}"]')[0]
         try:
-            return stormpy.model_checking(self._built(), prop, extract_scheduler=extract_scheduler)
+            result = stormpy.model_checking(built, prop, extract_scheduler=start is not None)
         except RuntimeError as exc:
             raise ModelCheckingError(f"Storm could not check the model: {exc}") from None
+        if start is None:
+            answers.append(Optimum([_finite_or_inf(v) for v in result.get_value_vector()], []))
+        else:
+            value = _finite_or_inf(result.get_value(start))
+            answers.append(Optimum([value], _policy_run(model, result.get_scheduler(), label, start)))
+    return answers
+
+
+def _policy_run(model: SparseModel, scheduler: Any, label: str, start: int) -> list[tuple[int, int]]:
+    """The policy's choices from `start` until `label` holds, a self-loop or a repeat."""
+    goal = set(model.labels.get(label, ()))
+    run: list[tuple[int, int]] = []
+    state = start
+    for _ in range(len(model.choices)):
+        if state in goal or not model.choices[state]:
+            break
+        choice = int(scheduler.get_choice(state).get_deterministic_choice())
+        run.append((state, choice))
+        transitions = model.choices[state][choice][0]
+        if len(transitions) != 1:
+            raise ModelCheckingError(f"state {state}: choice {choice} has {len(transitions)} successors, not one")
+        successor = transitions[0][0]
+        if successor == state:
+            break
+        state = successor
+    return run
+
+
+def _storm_model(model: SparseModel) -> Any:
+    """`model` as Storm's sparse MDP."""
+    storage = import_storm().developer.storage
+    states = len(model.choices)
+    # dimensions forced: inferred from the entries, a model whose every transition leads
+    # to state 0 (a one-edge route into the goal) would have one column and lose states
+    rows = sum(max(1, len(choices)) for choices in model.choices)
+    entries = sum(len(t) for choices in model.choices for t, _ in choices or [([(0, 1.0)], ())])
+    builder = storage.SparseMatrixBuilder(rows, states, entries, True, True, states)
+    rewards: list[list[float]] = [[] for _ in model.reward_names]
+    row = 0
+    for state, choices in enumerate(model.choices):
+        builder.new_row_group(row)
+        for transitions, earned in choices or [([(state, 1.0)], (0.0,) * len(model.reward_names))]:
+            for column, probability in transitions:
+                builder.add_next_value(row, column, probability)
+            for vector, value in zip(rewards, earned, strict=True):
+                vector.append(value)
+            row += 1
+    labeling = storage.StateLabeling(states)
+    for name, labelled in model.labels.items():
+        labeling.add_label(name)
+        for state in labelled:
+            labeling.add_label_to_state(name, state)
+    components = storage.SparseModelComponents(
+        transition_matrix=builder.build(), state_labeling=labeling,
+        reward_models={name: storage.SparseRewardModel(optional_state_action_reward_vector=vector)
+                       for name, vector in zip(model.reward_names, rewards, strict=True)})
+    return storage.SparseMdp(components)

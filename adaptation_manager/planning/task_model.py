@@ -27,20 +27,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from adaptation_manager.planning.prism import (
-    BoolVariable,
-    Command,
-    IntVariable,
-    Module,
-    PrismModel,
-    RewardItem,
-    RewardStructure,
-    Update,
-    choose,
-    number,
-)
 from adaptation_manager.planning.storm import CheckedModel, Step
+
+if TYPE_CHECKING:
+    from adaptation_manager.planning.prism import PrismModel
 
 PROPERTIES = {
     "time": 'R{"time"}min=? [F "goal"]',
@@ -139,6 +131,18 @@ class TaskSolution:
 
 
 def build_task_model(problem: TaskProblem) -> PrismModel:
+    from adaptation_manager.planning.prism import (  # rendered for export and the whole map only
+        BoolVariable,
+        Command,
+        IntVariable,
+        Module,
+        PrismModel,
+        RewardItem,
+        RewardStructure,
+        Update,
+        choose,
+    )
+    from adaptation_manager.planning.prism_literals import number
     p = problem
     unit = p.battery_unit_mwh
     robot_vars: list[IntVariable | BoolVariable] = [

@@ -4,6 +4,7 @@ cases (Ctrl-C, a closed stdout, exit codes of the real executable) run `coadapt`
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import json
 import os
@@ -278,17 +279,25 @@ def test_ctrl_c_exits_130_with_one_line() -> None:
         [str(COADAPT), "plan", "--map", str(CP3_MAP), "--start", "l1", "--target", "l40",
          "--mode", "monolithic", "--battery", "3000"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    threads = Path(f"/proc/{process.pid}/task")
     deadline = time.monotonic() + 60
     while process.poll() is None and time.monotonic() < deadline and not any(
-            (thread / "children").read_text().split() for thread in threads.glob("*")):
-        time.sleep(0.02)  # until the worker runs: Storm is building the whole-map model
+            _children(child) for child in _children(process.pid)):
+        time.sleep(0.02)  # until the worker (the forkserver's child) runs: Storm is building the model
     assert process.poll() is None, "the plan finished before it could be interrupted"
     time.sleep(0.3)
     out, err = interrupt_group(process, 30)
     assert process.returncode == 130, err
     assert err == "coadapt plan: interrupted\n"
     assert out == ""
+
+
+def _children(pid: int) -> list[int]:
+    """The processes `pid`'s threads started (none once it is gone)."""
+    found = []
+    for thread in Path(f"/proc/{pid}/task").glob("*"):
+        with contextlib.suppress(OSError):
+            found += [int(child) for child in (thread / "children").read_text().split()]
+    return found
 
 
 def test_configs_with_everything_offline_gives_the_reason(capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,9 +1,13 @@
-"""The console script's entry point turns a Ctrl-C anywhere after the interpreter's start-up
-into one line and exit 130: during coadapt.cli's standard-library imports, which its own guard
-does not cover, and during argument parsing."""
+"""The `coadapt` command: its launcher (bin/coadapt) starts Python once for the commands that
+never load rclpy, the marks it sets for that are gone before any child process starts, and
+the entry point turns a Ctrl-C anywhere after the interpreter's start-up into one line and
+exit 130: during coadapt.cli's standard-library imports, which its own guard does not cover,
+and during argument parsing."""
 
 from __future__ import annotations
 
+import os
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -12,7 +16,7 @@ from pathlib import Path
 import pytest
 
 import coadapt.cli
-from coadapt.entry import main
+from coadapt.entry import BOOTSTRAP_DONE, BOOTSTRAP_SKIPPED, main, restore_ros_bootstrap
 
 ROOT = Path(__file__).resolve().parents[2]
 # a Ctrl-C while coadapt.cli imports argparse (the first of its unguarded imports)
@@ -29,9 +33,64 @@ sys.exit(main())
 """
 
 
-def test_the_console_script_is_the_entry_module() -> None:
-    scripts = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["scripts"]
-    assert scripts["coadapt"] == "coadapt.entry:main"
+LAUNCHER = ROOT / "bin" / "coadapt"
+# stands in for the interpreter beside the launcher: prints the marks it was started with
+RECORDING_PYTHON = """#!/bin/sh
+echo "done=${_ROS_WHEELS_BOOTSTRAP_COMPLETE-unset} skipped=${COADAPT_ROS_BOOTSTRAP_SKIPPED-unset} args=$*"
+"""
+
+
+def test_the_coadapt_command_is_the_launcher() -> None:
+    setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
+    assert setuptools["script-files"] == ["bin/coadapt"]
+    assert "scripts" not in tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+
+
+def _launch(tmp_path: Path, *argv: str, env: dict[str, str] | None = None) -> str:
+    """What the launcher, copied beside a recording python3, starts the interpreter with."""
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir(exist_ok=True)
+    shutil.copy(LAUNCHER, bin_dir / "coadapt")
+    (bin_dir / "python3").write_text(RECORDING_PYTHON)
+    (bin_dir / "python3").chmod(0o755)
+    base = {k: v for k, v in os.environ.items() if k not in (BOOTSTRAP_DONE, BOOTSTRAP_SKIPPED)}
+    done = subprocess.run([str(bin_dir / "coadapt"), *argv], env={**base, **(env or {})}, capture_output=True,
+                          text=True, timeout=60, check=True)
+    return done.stdout.strip()
+
+
+@pytest.mark.parametrize("command", ["plan", "configs", "ig", "traverse", "calibrate", "evaluate", "bench",
+                                     "plan-demo"])
+def test_the_launcher_skips_the_ros_re_exec_for_commands_without_ros(tmp_path: Path, command: str) -> None:
+    line = _launch(tmp_path, command, "--json")
+    assert line.startswith("done=1 skipped=1 args=-c ")
+    assert line.endswith(f" {command} --json")
+
+
+@pytest.mark.parametrize("command", ["run", "demo", "perturb", "--help", ""])
+def test_the_launcher_starts_ros_commands_as_any_python(tmp_path: Path, command: str) -> None:
+    line = _launch(tmp_path, *([command] if command else []))
+    assert line.startswith("done=unset skipped=unset args=-c ")
+
+
+def test_the_launcher_leaves_a_bootstrap_done_before_it_alone(tmp_path: Path) -> None:
+    """Started from a process whose ROS set-up is done (LD_LIBRARY_PATH set), the mark is that
+    process's: no skip is recorded, so coadapt.entry does not remove it."""
+    assert _launch(tmp_path, "plan", env={BOOTSTRAP_DONE: "1"}).startswith("done=1 skipped=unset ")
+
+
+def test_the_entry_restores_the_bootstrap_for_its_children(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(BOOTSTRAP_DONE, "1")
+    monkeypatch.setenv(BOOTSTRAP_SKIPPED, "1")
+    restore_ros_bootstrap()
+    assert BOOTSTRAP_DONE not in os.environ and BOOTSTRAP_SKIPPED not in os.environ
+
+
+def test_the_entry_keeps_a_bootstrap_it_did_not_skip(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(BOOTSTRAP_DONE, "1")
+    monkeypatch.delenv(BOOTSTRAP_SKIPPED, raising=False)
+    restore_ros_bootstrap()
+    assert os.environ[BOOTSTRAP_DONE] == "1"
 
 
 def test_ctrl_c_while_the_cli_imports_is_one_line() -> None:
@@ -42,7 +101,7 @@ def test_ctrl_c_while_the_cli_imports_is_one_line() -> None:
 
 def test_ctrl_c_while_parsing_the_arguments_is_one_line(monkeypatch: pytest.MonkeyPatch,
                                                        capsys: pytest.CaptureFixture[str]) -> None:
-    def interrupted() -> None:
+    def interrupted(command: str | None = None) -> None:
         raise KeyboardInterrupt
 
     monkeypatch.setattr(coadapt.cli, "build_parser", interrupted)

@@ -14,7 +14,7 @@ import pytest
 
 from adaptation_manager.errors import ModelCheckingError
 from adaptation_manager.planning.plan import PrismArtifact
-from adaptation_manager.planning.prism import number
+from adaptation_manager.planning.prism_literals import number
 from adaptation_manager.planning.prism_rules import check_prism, require_prism
 from adaptation_manager.planning.storm import CheckedModel
 from coadapt.cli import main

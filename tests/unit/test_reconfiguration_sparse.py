@@ -17,7 +17,7 @@ from adaptation_manager.knowledge.architecture import (
 )
 from adaptation_manager.knowledge.power import PowerModel, load_power_model
 from adaptation_manager.planning.configuration_synthesis import synthesize
-from adaptation_manager.planning.prism import number
+from adaptation_manager.planning.prism_literals import number
 from adaptation_manager.planning.reconfiguration import (
     Primitive,
     _speed_index,
