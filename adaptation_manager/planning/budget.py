@@ -30,7 +30,7 @@ Result = TypeVar("Result")
 # imported once by the forkserver, so that no worker pays for Storm's import (~0.4 s); the
 # first makes the server die with the planner and ignore SIGINT, as a worker does
 FORKSERVER_PRELOAD = ("adaptation_manager.planning.worker_server", "adaptation_manager.planning.task_model",
-                      "adaptation_manager.planning.storm")
+                      "adaptation_manager.planning.prism", "stormpy", "stormpy.developer")
 _PR_SET_PDEATHSIG = 1
 _POLL_S = 0.1  # a wait without timeout may never see Ctrl-C when another thread takes the signal
 

@@ -261,3 +261,16 @@ def test_a_worker_failure_is_raised_in_the_caller() -> None:
     with pytest.raises(ValueError, match="from the worker"):
         solve_in_worker(_fails, (), Deadline(None), "the failure test")
     assert multiprocessing.active_children() == []
+
+
+def test_the_forkserver_preloads_storm() -> None:
+    """A Storm worker forks from a server that has Storm imported already (storm.py itself
+    imports it on first use only), so no worker pays the import."""
+    from adaptation_manager.planning.budget import FORKSERVER_PRELOAD
+    code = ("import importlib, json, sys\n"
+            f"for name in {list(FORKSERVER_PRELOAD)!r}: importlib.import_module(name)\n"
+            "print(json.dumps(sorted(m for m in ('stormpy', 'stormpy.developer') if m in sys.modules)))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          start_new_session=True)  # worker_server ignores SIGINT and dies with this child
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == ["stormpy", "stormpy.developer"]
