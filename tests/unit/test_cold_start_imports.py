@@ -13,6 +13,8 @@ from pathlib import Path
 NOT_FOR_A_PLAN = (
     "networkx",  # ~0.1 s; the planner's path searches read a plain road map
     "adaptation_manager.planning.prism_rules",
+    "adaptation_manager.planning.prism",  # the PRISM model classes: rendered for export only
+    "coadapt.prism_export",
     "multiprocessing",
     "concurrent.futures",
     "coadapt.bench",
@@ -44,6 +46,28 @@ def test_a_plan_imports_nothing_it_does_not_use() -> None:
     assert result["code"] == 0
     modules = set(result["modules"])
     assert "stormpy" in modules and "clingo" in modules, "the plan really ran"
+    assert sorted(m for m in NOT_FOR_A_PLAN if m in modules) == []
+
+
+PLAN_WITH_HELPER = """
+import contextlib, io, json, sys
+sys.argv[1:] = ["plan", "--start", "w28", "--target", "w26"]
+from coadapt.entry import main
+with contextlib.redirect_stdout(io.StringIO()):
+    code = main()
+print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
+"""
+
+
+def test_a_plan_through_the_entry_leaves_storm_to_its_helper() -> None:
+    """The command, as bin/coadapt runs it, forks its Storm helper and never imports Storm."""
+    done = subprocess.run([sys.executable, "-c", PLAN_WITH_HELPER], capture_output=True, text=True,
+                          check=True, timeout=120)
+    result = json.loads(done.stdout)
+    assert result["code"] == 0
+    modules = set(result["modules"])
+    assert "clingo" in modules and "adaptation_manager.planning.storm_helper" in modules
+    assert "stormpy" not in modules
     assert sorted(m for m in NOT_FOR_A_PLAN if m in modules) == []
 
 
