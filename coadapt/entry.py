@@ -13,12 +13,20 @@ from typing import NoReturn
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as coadapt.cli exits on Ctrl-C
 BOOTSTRAP_DONE = "_ROS_WHEELS_BOOTSTRAP_COMPLETE"  # the ROS wheels' start-up hook's own mark
 BOOTSTRAP_SKIPPED = "COADAPT_ROS_BOOTSTRAP_SKIPPED"  # set with it by bin/coadapt
+BOOTSTRAP_HOOK = "ros_wheels_bootstrapper"  # the hook's module, imported by its .pth at start-up
 
 
 def restore_ros_bootstrap() -> None:
-    """Undo bin/coadapt's skip of the ROS wheels' re-exec for the processes this one starts:
-    they find neither mark, so each sets LD_LIBRARY_PATH up as any Python of the venv does."""
-    if os.environ.pop(BOOTSTRAP_SKIPPED, None) is not None:
+    """Finish what bin/coadapt's skip of the ROS wheels' re-exec left out, for the processes
+    this one starts: the library path the hook's re-exec would have set (its own function
+    computes it), so that they start as they would have under the re-exec, without one of their
+    own. Without the hook, both marks go and each child bootstraps itself."""
+    if os.environ.pop(BOOTSTRAP_SKIPPED, None) is None:
+        return
+    ros_paths = getattr(sys.modules.get(BOOTSTRAP_HOOK), "get_ros_paths", None)
+    if callable(ros_paths):
+        os.environ["LD_LIBRARY_PATH"] = ros_paths()
+    else:
         os.environ.pop(BOOTSTRAP_DONE, None)
 
 

@@ -11,12 +11,13 @@ import shutil
 import subprocess
 import sys
 import tomllib
+import types
 from pathlib import Path
 
 import pytest
 
 import coadapt.cli
-from coadapt.entry import BOOTSTRAP_DONE, BOOTSTRAP_SKIPPED, main, restore_ros_bootstrap
+from coadapt.entry import BOOTSTRAP_DONE, BOOTSTRAP_HOOK, BOOTSTRAP_SKIPPED, main, restore_ros_bootstrap
 
 ROOT = Path(__file__).resolve().parents[2]
 # a Ctrl-C while coadapt.cli imports argparse (the first of its unguarded imports)
@@ -79,11 +80,37 @@ def test_the_launcher_leaves_a_bootstrap_done_before_it_alone(tmp_path: Path) ->
     assert _launch(tmp_path, "plan", env={BOOTSTRAP_DONE: "1"}).startswith("done=1 skipped=unset ")
 
 
-def test_the_entry_restores_the_bootstrap_for_its_children(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_entry_gives_its_children_the_library_path_the_re_exec_would_have(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    hook = types.ModuleType(BOOTSTRAP_HOOK)
+    hook.get_ros_paths = lambda: "/ros/libs:/prefix/lib"  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, BOOTSTRAP_HOOK, hook)
+    monkeypatch.setenv(BOOTSTRAP_DONE, "1")
+    monkeypatch.setenv(BOOTSTRAP_SKIPPED, "1")
+    monkeypatch.delenv("LD_LIBRARY_PATH", raising=False)
+    restore_ros_bootstrap()
+    assert os.environ["LD_LIBRARY_PATH"] == "/ros/libs:/prefix/lib"
+    assert os.environ[BOOTSTRAP_DONE] == "1" and BOOTSTRAP_SKIPPED not in os.environ
+
+
+def test_without_the_hook_the_entry_leaves_its_children_to_bootstrap(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delitem(sys.modules, BOOTSTRAP_HOOK, raising=False)
     monkeypatch.setenv(BOOTSTRAP_DONE, "1")
     monkeypatch.setenv(BOOTSTRAP_SKIPPED, "1")
     restore_ros_bootstrap()
     assert BOOTSTRAP_DONE not in os.environ and BOOTSTRAP_SKIPPED not in os.environ
+
+
+def test_a_child_of_a_skipped_start_loads_rclpy() -> None:
+    """The whole chain on this venv: started as bin/coadapt starts `plan`, the entry's
+    restore, then a child that imports rclpy (found only on the restored library path)."""
+    pytest.importorskip("rclpy")
+    code = ("import subprocess, sys; from coadapt.entry import restore_ros_bootstrap; restore_ros_bootstrap(); "
+            "sys.exit(subprocess.run([sys.executable, '-c', 'import rclpy.impl.implementation_singleton']).returncode)")
+    env = {**os.environ, BOOTSTRAP_DONE: "1", BOOTSTRAP_SKIPPED: "1"}
+    env.pop("LD_LIBRARY_PATH", None)
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
 
 
 def test_the_entry_keeps_a_bootstrap_it_did_not_skip(monkeypatch: pytest.MonkeyPatch) -> None:
