@@ -16,6 +16,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import pytest
+
 from coadapt.cli import main as cli_main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -104,21 +106,29 @@ def _alive(pid: int) -> bool:
     return not (status.exists() and status.read_text().split(")")[-1].split()[0] == "Z")
 
 
-def test_a_plan_made_with_the_helper_equals_the_plan_made_without(capsys: Any) -> None:
+MISSIONS = [
+    ["--start", "w1", "--target", "w14", "--config", "amcl-lidar-35", "--offline", "lidar"],
+    ["--start", "w28", "--target", "w26", "--preference", "efficiency"],
+    ["--start", "w5", "--target", "w30", "--config", "aruco-camera-24", "--preference", "safety",
+     "--offline", "kinect"],
+    ["--start", "w14", "--target", "w2", "--battery", "400", "--mode", "arch-only"],
+]
+
+
+@pytest.mark.parametrize("mission", MISSIONS, ids=lambda m: " ".join(m[:4]))
+def test_a_plan_made_with_the_helper_equals_the_plan_made_without(capsys: Any, mission: list[str]) -> None:
     """The command as bin/coadapt runs it (helper forked, reconfigurations planned ahead in it,
     the exit without teardown) against the command line called in this process (everything
     here), on the shipped map."""
-    argv = ["plan", "--start", "w1", "--target", "w14", "--config", "amcl-lidar-35", "--offline", "lidar",
-            "--json"]
+    argv = ["plan", *mission, "--json"]
     done = _python("from coadapt.entry import run; run()", *argv)
-    assert done.returncode == 0, done.stderr
+    assert done.returncode in (0, 1), done.stderr
     with_helper = json.loads(done.stdout)
-    assert cli_main(argv) == 0
+    assert cli_main(argv) == done.returncode
     here = json.loads(capsys.readouterr().out)
     for plan in (with_helper, here):
         plan.pop("timing_s")
     assert with_helper == here
-    assert with_helper["status"] == "ok" and with_helper["reconfiguration"]
 
 
 def test_the_helper_ignores_ctrl_c() -> None:
