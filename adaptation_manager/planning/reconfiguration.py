@@ -73,21 +73,13 @@ def _var(component: str) -> str:
 def reconfiguration_model(style: ArchitecturalStyle, power: PowerModel,
                           status: Mapping[str, ComponentStatus], speed_mps: float,
                           targets: Sequence[Configuration]) -> tuple[PrismModel, dict[str, str]]:
-    from adaptation_manager.planning.prism import (  # rendered for export only: not on the hot path
-        Command,
-        IntVariable,
-        Module,
-        PrismModel,
-        RewardItem,
-        RewardStructure,
-        Update,
-    )
+    from adaptation_manager.planning import prism  # the model classes load to render for export only
     names = style.component_names
     turns = _turns(style, status)
     speed_turn = len(turns)
     speeds = style.speeds_mps
     speed_index = _speed_index(style, speed_mps)
-    model = PrismModel(
+    model = prism.PrismModel(
         comment=(
             "CoAdapt reconfiguration planning (Listing 1 of Camara, Schmerl and Garlan, SEAMS 2020).\n"
             f"Style {style.name}; status DISABLED=0 ENABLED=1 OFFLINE=2; turns: "
@@ -114,31 +106,32 @@ def reconfiguration_model(style: ArchitecturalStyle, power: PowerModel,
         for turn, (action, c) in enumerate(turns):
             if c == component:
                 before, after = ("ENABLED", "DISABLED") if action == "disable" else ("DISABLED", "ENABLED")
-                commands.append(Command(f"{action}_{component}", f"turn={turn} & {v}={before}",
-                                        (Update("1", ((v, after),)),)))
-        model.modules.append(Module(component, (IntVariable(v, 0, 2, int(status[component])),), tuple(commands)))
+                commands.append(prism.Command(f"{action}_{component}", f"turn={turn} & {v}={before}",
+                                              (prism.Update("1", ((v, after),)),)))
+        variable = prism.IntVariable(v, 0, 2, int(status[component]))
+        model.modules.append(prism.Module(component, (variable,), tuple(commands)))
     speed_commands = tuple(
-        Command(f"set_speed_{i}", f"turn={speed_turn} & speed!={i}", (Update("1", (("speed", str(i)),)),))
+        prism.Command(f"set_speed_{i}", f"turn={speed_turn} & speed!={i}", (prism.Update("1", (("speed", str(i)),)),))
         for i in range(len(speeds))
     )
-    model.modules.append(Module(
-        "navigation", (IntVariable("speed", 0, len(speeds) - 1, speed_index),), speed_commands))
+    model.modules.append(prism.Module(
+        "navigation", (prism.IntVariable("speed", 0, len(speeds) - 1, speed_index),), speed_commands))
     # The schedule takes part in every step (same action label, so the step and the turn
     # change in one transition) and alone may pass a turn or idle once all are done.
     steps = [(f"{action}_{c}", turn) for turn, (action, c) in enumerate(turns)]
     steps += [(f"set_speed_{i}", speed_turn) for i in range(len(speeds))]
-    schedule = [Command(label, f"turn={turn}", (Update("1", (("turn", str(turn + 1)),)),))
+    schedule = [prism.Command(label, f"turn={turn}", (prism.Update("1", (("turn", str(turn + 1)),)),))
                 for label, turn in steps]
-    schedule.append(Command("skip", f"turn<{speed_turn + 1}", (Update("1", (("turn", "turn+1"),)),)))
-    schedule.append(Command("done", f"turn={speed_turn + 1}", (Update("1", ()),)))
-    model.modules.append(Module("schedule", (IntVariable("turn", 0, speed_turn + 1, 0),), tuple(schedule)))
+    schedule.append(prism.Command("skip", f"turn<{speed_turn + 1}", (prism.Update("1", (("turn", "turn+1"),)),)))
+    schedule.append(prism.Command("done", f"turn={speed_turn + 1}", (prism.Update("1", ()),)))
+    model.modules.append(prism.Module("schedule", (prism.IntVariable("turn", 0, speed_turn + 1, 0),), tuple(schedule)))
     step = number(style.step_time_s)
     toggles = [f"{action}_{c}" for action, c in turns]
-    model.rewards.append(RewardStructure(
-        "cost", tuple(RewardItem(label, "true", step) for label in toggles)))
+    model.rewards.append(prism.RewardStructure(
+        "cost", tuple(prism.RewardItem(label, "true", step) for label in toggles)))
     energy = f"standby_mwh_per_h * {step} / {number(SECONDS_PER_HOUR)}"
-    model.rewards.append(RewardStructure(
-        "energy", tuple(RewardItem(label, "true", energy) for label in toggles)))
+    model.rewards.append(prism.RewardStructure(
+        "energy", tuple(prism.RewardItem(label, "true", energy) for label in toggles)))
     return model, _properties(targets)
 
 

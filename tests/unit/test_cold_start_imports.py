@@ -32,40 +32,33 @@ NOT_FOR_A_PLAN = (
 
 PLAN_AND_LIST_MODULES = """
 import contextlib, io, json, sys
-from coadapt.cli import main
-with contextlib.redirect_stdout(io.StringIO()):
-    code = main(["plan", "--start", "w28", "--target", "w26"])
-print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
-"""
-
-
-def test_a_plan_imports_nothing_it_does_not_use() -> None:
-    done = subprocess.run([sys.executable, "-c", PLAN_AND_LIST_MODULES], capture_output=True, text=True,
-                          check=True, timeout=120)
-    result = json.loads(done.stdout)
-    assert result["code"] == 0
-    modules = set(result["modules"])
-    assert "stormpy" in modules and "clingo" in modules, "the plan really ran"
-    assert sorted(m for m in NOT_FOR_A_PLAN if m in modules) == []
-
-
-PLAN_WITH_HELPER = """
-import contextlib, io, json, sys
 sys.argv[1:] = ["plan", "--start", "w28", "--target", "w26"]
-from coadapt.entry import main
+from coadapt.cli import main
 with contextlib.redirect_stdout(io.StringIO()):
     code = main()
 print(json.dumps({"code": code, "modules": sorted(sys.modules)}))
 """
+# the same plan through the entry point, as bin/coadapt runs it (its Storm helper forked)
+PLAN_WITH_HELPER = PLAN_AND_LIST_MODULES.replace("from coadapt.cli import main", "from coadapt.entry import main")
+
+
+def _modules_of_a_plan(code: str) -> set[str]:
+    """The modules loaded by the plan `code` runs, which must succeed."""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
+    result = json.loads(done.stdout)
+    assert result["code"] == 0
+    return set(result["modules"])
+
+
+def test_a_plan_imports_nothing_it_does_not_use() -> None:
+    modules = _modules_of_a_plan(PLAN_AND_LIST_MODULES)
+    assert "stormpy" in modules and "clingo" in modules, "the plan really ran"
+    assert sorted(m for m in NOT_FOR_A_PLAN if m in modules) == []
 
 
 def test_a_plan_through_the_entry_leaves_storm_to_its_helper() -> None:
     """The command, as bin/coadapt runs it, forks its Storm helper and never imports Storm."""
-    done = subprocess.run([sys.executable, "-c", PLAN_WITH_HELPER], capture_output=True, text=True,
-                          check=True, timeout=120)
-    result = json.loads(done.stdout)
-    assert result["code"] == 0
-    modules = set(result["modules"])
+    modules = _modules_of_a_plan(PLAN_WITH_HELPER)
     assert "clingo" in modules and "adaptation_manager.planning.storm_helper" in modules
     assert "stormpy" not in modules
     assert sorted(m for m in NOT_FOR_A_PLAN if m in modules) == []
