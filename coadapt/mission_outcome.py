@@ -14,6 +14,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from adaptation_manager.analysis.mission import Adaptation  # the manager's AdaptationEvent, as recorded
 from adaptation_manager.analysis.triggers import (
     COMPONENT_OFFLINE,
     DARK_AHEAD,
@@ -82,25 +83,6 @@ class PerturbationRecord:
 
 
 @dataclass(frozen=True)
-class AdaptationRecord:
-    """One AdaptationEvent of the manager (t: the decision; observed_at: the trigger's
-    observation)."""
-
-    t: float
-    observed_at: float
-    trigger: str
-    detail: str
-    mode: str
-    old_configuration: str
-    new_configuration: str
-    old_path: tuple[str, ...]
-    new_path: tuple[str, ...]
-    plan_status: str
-    planning_time_s: float
-    plan_id: str = ""
-
-
-@dataclass(frozen=True)
 class MissionState:
     """The latest mission/status (or, with --instructions, the executor's result)."""
 
@@ -118,7 +100,7 @@ class RunRecord:
     trajectory: list[PoseSample] = field(default_factory=list)
     battery_mwh: float | None = None
     collisions: list[CollisionRecord] = field(default_factory=list)
-    adaptations: list[AdaptationRecord] = field(default_factory=list)
+    adaptations: list[Adaptation] = field(default_factory=list)
     perturbations: list[PerturbationRecord] = field(default_factory=list)
     mission: MissionState | None = None
     end_t: float = 0.0  # the sim time the run was stopped at
@@ -230,7 +212,7 @@ def light_sensitive(configuration_id: str) -> bool:
     return _style().is_light_sensitive(_configuration(configuration_id))
 
 
-def drops(adaptation: AdaptationRecord, component: str) -> bool:
+def drops(adaptation: Adaptation, component: str) -> bool:
     """Whether the adaptation leaves a configuration that uses `component` for one that does
     not: the answer to that component failing, whatever else the same plan answered (the
     manager folds an obstacle heard meanwhile into one plan, under the obstacle's trigger)."""
@@ -238,7 +220,7 @@ def drops(adaptation: AdaptationRecord, component: str) -> bool:
             and component not in _configuration(adaptation.new_configuration).components)
 
 
-def cause_of(adaptation: AdaptationRecord, perturbations: Sequence[PerturbationRecord]) -> PerturbationRecord | None:
+def cause_of(adaptation: Adaptation, perturbations: Sequence[PerturbationRecord]) -> PerturbationRecord | None:
     """The perturbation an adaptation answers: the last accepted one applied at or before the
     observation that triggered it, of a kind that can set that trigger off (lights going out
     only for a robot that needs them: after a switch to the kinect, a later loss is not theirs),
@@ -248,9 +230,9 @@ def cause_of(adaptation: AdaptationRecord, perturbations: Sequence[PerturbationR
         kind = record.perturbation.kind
         triggered = adaptation.trigger in ANSWERS.get(kind, frozenset()) and (
             kind != "lights_off" or light_sensitive(adaptation.old_configuration)) and (
-            record.t <= adaptation.observed_at)
+            record.t <= adaptation.observed_at_s)
         dropped = kind in COMPONENT_LOSSES and drops(adaptation, record.perturbation.target) and (
-            record.t <= adaptation.t)
+            record.t <= adaptation.stamp_s)
         if record.accepted and (triggered or dropped) and (cause is None or record.t >= cause.t):
             cause = record
     return cause
@@ -273,14 +255,14 @@ def summarize(record: RunRecord) -> Outcome:
     adaptations = []
     for a in record.adaptations:
         cause = cause_of(a, record.perturbations)
-        where = position_at(record.trajectory, a.t)
+        where = position_at(record.trajectory, a.stamp_s)
         adaptations.append(AdaptationOutcome(
-            t=a.t, trigger=a.trigger, detail=a.detail, mode=a.mode, old_configuration=a.old_configuration,
+            t=a.stamp_s, trigger=a.trigger, detail=a.detail, mode=a.mode, old_configuration=a.old_configuration,
             new_configuration=a.new_configuration, old_path=a.old_path, new_path=a.new_path,
             plan_status=a.plan_status, planning_latency_s=a.planning_time_s,
-            detection_latency_s=(a.observed_at - cause.t) if cause is not None else None,
+            detection_latency_s=(a.observed_at_s - cause.t) if cause is not None else None,
             perturbation=cause.perturbation.describe() if cause is not None else "",
-            decision_latency_s=a.t - a.observed_at,
+            decision_latency_s=a.stamp_s - a.observed_at_s,
             adaptation_latency_wall_s=_adaptation_latency(a, cause, record),
             x=where.x if where is not None else None, y=where.y if where is not None else None))
     return Outcome(
@@ -292,7 +274,7 @@ def summarize(record: RunRecord) -> Outcome:
         real_time_factor=_achieved_rtf(record), peak_rss_mb=record.peak_rss_mb)
 
 
-def _adaptation_latency(adaptation: AdaptationRecord, cause: PerturbationRecord | None,
+def _adaptation_latency(adaptation: Adaptation, cause: PerturbationRecord | None,
                         record: RunRecord) -> float | None:
     started = record.plan_started_wall_s.get(adaptation.plan_id)
     if cause is None or cause.wall_s is None or started is None:

@@ -48,9 +48,9 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState
 
+from adaptation_manager.analysis.mission import Adaptation
 from coadapt.graph_spec import COMPONENT_MODULES, NAVIGATION, RESTARTABLE, RUNNER_NODE, SIMULATOR
 from coadapt.mission_outcome import (
-    AdaptationRecord,
     CollisionRecord,
     MissionState,
     PerturbationRecord,
@@ -222,12 +222,12 @@ class MissionRecorder(Node):  # type: ignore[misc]  # rclpy is untyped here
                                                           msg.what, msg.harmful))
 
     def _on_adaptation(self, msg: AdaptationEvent) -> None:
-        record = AdaptationRecord(
-            t=seconds(msg.header.stamp), observed_at=seconds(msg.observed_at), trigger=msg.trigger,
-            detail=msg.detail, mode=msg.mode, old_configuration=msg.old_configuration,
+        record = Adaptation(
+            trigger=msg.trigger, detail=msg.detail, mode=msg.mode, old_configuration=msg.old_configuration,
             new_configuration=msg.new_configuration, old_path=tuple(msg.old_path), new_path=tuple(msg.new_path),
-            plan_status=msg.plan_status, planning_time_s=msg.planning_time_s, plan_id=msg.plan_id)
-        self.note(f"adaptation at t={record.t:.2f} s: {record.trigger} -> {record.new_configuration}")
+            plan_status=msg.plan_status, plan_id=msg.plan_id, planning_time_s=msg.planning_time_s,
+            observed_at_s=seconds(msg.observed_at), stamp_s=seconds(msg.header.stamp))
+        self.note(f"adaptation at t={record.stamp_s:.2f} s: {record.trigger} -> {record.new_configuration}")
         if record.trigger == "initial":
             self.begin_mission()
         with self.lock:

@@ -7,9 +7,9 @@ import json
 
 import pytest
 
+from adaptation_manager.analysis.mission import Adaptation
 from coadapt.mission_outcome import (
     REACH_TOLERANCE_M,
-    AdaptationRecord,
     CollisionRecord,
     MissionState,
     PerturbationRecord,
@@ -33,11 +33,11 @@ def test_the_schedule_gives_each_perturbation_once_when_its_time_comes() -> None
 
 def _adaptation(t: float, observed_at: float, trigger: str = "component_offline",
                 old_configuration: str = "amcl-kinect-68",
-                new_configuration: str = "amcl-lidar-68") -> AdaptationRecord:
-    return AdaptationRecord(t=t, observed_at=observed_at, trigger=trigger, detail="kinect offline", mode="coadapt",
-                            old_configuration=old_configuration, new_configuration=new_configuration,
-                            old_path=("w1", "w2", "w3"), new_path=("w2", "w9", "w3"), plan_status="ok",
-                            planning_time_s=0.4)
+                new_configuration: str = "amcl-lidar-68") -> Adaptation:
+    return Adaptation(trigger=trigger, detail="kinect offline", mode="coadapt",
+                      old_configuration=old_configuration, new_configuration=new_configuration,
+                      old_path=("w1", "w2", "w3"), new_path=("w2", "w9", "w3"), plan_status="ok", plan_id="",
+                      planning_time_s=0.4, observed_at_s=observed_at, stamp_s=t)
 
 
 def _record(**changes: object) -> RunRecord:
