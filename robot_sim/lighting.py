@@ -1,7 +1,11 @@
 """Illumination: ceiling lights that can be switched at run time, and the lux they give a point.
 
-Each light that is on adds peak * (1 - (d / reach)^2) lux within `reach` metres (a smooth
-fall-off); an ambient floor keeps switched-off corridors dim rather than pitch black.
+Each light that is on adds `peak` lux to every point within `reach` metres of it and nothing
+beyond, as CP3's Gazebo lights do (point lights with constant attenuation, no linear or
+quadratic term, cut off at their range): a lit corridor is lit along its whole length, a
+corridor whose lights are off is dark but for the ends its neighbours' lights reach. An ambient
+floor keeps switched-off corridors dim rather than pitch black. A marker on a wall is lit only by
+the lights in front of its face (not by those of the corridor behind the wall).
 
 Which lights light an edge is the map's rule (`WorldMap.lights_near`, the one
 `robot_sim.mission.lights_on_edges` uses to darken edges): an edge is dark when it has such
@@ -10,6 +14,7 @@ lights and all of them are off. That is what the building's light feed reports.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Collection
 
 import numpy as np
@@ -45,13 +50,18 @@ class Lighting:
         d = np.hypot(self.positions[:, 0] - x, self.positions[:, 1] - y)
         return [self.ids[i] for i in np.flatnonzero(d <= radius)]
 
-    def lux(self, x: float, y: float) -> float:
+    def lux(self, x: float, y: float, facing_rad: float | None = None) -> float:
+        """Lux at (x, y); on a surface facing `facing_rad` (a marker on a wall), only the
+        lights in front of it count: a light behind a surface does not light its face
+        (Lambert's cosine law; Gazebo shades a marker the same way)."""
         p = self.params
         if not len(self.ids):
             return p.ambient_lux
-        d_sq = (self.positions[:, 0] - x) ** 2 + (self.positions[:, 1] - y) ** 2
-        contribution = p.peak_lux * np.clip(1.0 - d_sq / (p.reach_m * p.reach_m), 0.0, None)
-        return float(p.ambient_lux + contribution[self.on].sum())
+        dx, dy = self.positions[:, 0] - x, self.positions[:, 1] - y
+        reaching = self.on & (dx * dx + dy * dy <= p.reach_m * p.reach_m)
+        if facing_rad is not None:
+            reaching &= dx * math.cos(facing_rad) + dy * math.sin(facing_rad) > 0.0
+        return float(p.ambient_lux + p.peak_lux * np.count_nonzero(reaching))
 
 
 def dark_edges(world_map: WorldMap, lights_off: Collection[str]) -> tuple[Edge, ...]:

@@ -22,7 +22,7 @@ TRAJECTORY_PERIOD_S = 0.5
 @dataclass(frozen=True)
 class TraversalResult:
     seed: int
-    outcome: str  # "success" | "lost" | "timeout" | "battery"
+    outcome: str  # "success" | "lost" | "aborted" | "timeout" | "battery"
     time_s: float
     energy_mwh: float
     collisions: tuple[Collision, ...]
@@ -122,6 +122,8 @@ def _drive(sim: Simulation, software: RobotSoftware, limit_s: float, trajectory:
         status = software.tick()
         if status is NavigationStatus.ARRIVED:
             return "success"
+        if status is NavigationStatus.ABORTED:
+            return "aborted"
         if status is NavigationStatus.LOST:
             lost_since = sim.time_s if lost_since is None else lost_since
             if sim.time_s - lost_since >= LOST_GRACE_S:

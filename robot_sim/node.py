@@ -119,7 +119,9 @@ class SimulatorNode(Node):  # type: ignore[misc]  # rclpy is untyped here
                               battery_mwh=None if battery == FULL_BATTERY else battery)
         self.rtf = values["real_time_factor"]
         self.perturbations_enabled = values["perturbations_enabled"]
-        self.covariance = OdometryCovariance(self.sim.params.robot.odometry_alphas)
+        robot = self.sim.params.robot
+        self.covariance = OdometryCovariance(robot.odometry_alphas, robot.odometry_turn_scale_std,
+                                             robot.odometry_curvature_bias_std)
         self.add_on_set_parameters_callback(self._on_parameters)
 
         self.clock_pub = self.create_publisher(Clock, "/clock", ros_qos.clock_qos())

@@ -18,6 +18,9 @@ class RobotParams:
     # Odometry noise (Probabilistic Robotics' alpha1..alpha4: rotation from rotation,
     # rotation from translation, translation from translation, translation from rotation).
     odometry_alphas: tuple[float, float, float, float] = (0.02, 0.01, 0.02, 0.01)
+    odometry_curvature_bias_std: float = 0.05  # rad/m: about 1 % wheel diameter mismatch
+    wheel_radius_error_std: float = 0.01
+    odometry_turn_scale_std: float = 0.03
 
 
 @dataclass(frozen=True)
@@ -59,10 +62,13 @@ class CameraParams:
 
 @dataclass(frozen=True)
 class LightingParams:
-    """Each ceiling light adds peak * (1 - (d/reach)^2) lux within `reach` metres."""
+    """Each ceiling light that is on adds `peak_lux` within `reach_m` metres (measured on the
+    floor plan) and nothing beyond. CP3's Gazebo lights have an 8 m range at 2 m height with
+    constant attenuation (7.7 m on the floor); 7 m keeps the markers of CP3's lit corridors
+    above the camera's threshold end to end, and its three dark ones dark but for their ends."""
 
     peak_lux: float = 300.0
-    reach_m: float = 3.2
+    reach_m: float = 7.0
     ambient_lux: float = 10.0
 
 
@@ -75,6 +81,4 @@ class SimParams:
     kinect: ScannerParams = KINECT
     camera: CameraParams = field(default_factory=CameraParams)
     lighting: LightingParams = field(default_factory=LightingParams)
-    obstacle_mass_kg: float = 2.0
-    obstacle_friction_n: float = 8.0  # floor friction on a pushed box
     marker_spacing_m: float = 2.0  # when a map lists no markers, one every this many metres of wall

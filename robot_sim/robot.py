@@ -43,6 +43,14 @@ class DiffDriveRobot:
         self.motors_on = True
         self._odom = pose
         self._odom_stamp = 0.0
+        # Systematic odometry error, fixed for a run (UMBmark's unequal wheel diameters and
+        # wheelbase error): the encoders read a curve where the robot drives straight, and a
+        # turn a few per cent off.
+        self.odometry_curvature_bias = float(rng.normal(0.0, params.odometry_curvature_bias_std))
+        self.odometry_turn_scale = 1.0 + float(rng.normal(0.0, params.odometry_turn_scale_std))
+        # The wheels' real radius is not the nominal one (tyres, load): the motor controller
+        # holds the wheels' turning speed, so the ground speed is off by the same factor.
+        self.ground_speed_scale = 1.0 + float(rng.normal(0.0, params.wheel_radius_error_std))
 
     @property
     def pose(self) -> Pose:
@@ -77,7 +85,8 @@ class DiffDriveRobot:
         w += max(-dw, min(dw, target_w - w))
         self.setpoint = (v, w)
         heading = self.body.angle
-        self.control.velocity = (v * math.cos(heading), v * math.sin(heading))
+        ground = v * self.ground_speed_scale
+        self.control.velocity = (ground * math.cos(heading), ground * math.sin(heading))
         self.control.angular_velocity = w
 
     def after_step(self, dt: float, stamp_s: float) -> None:
@@ -89,7 +98,8 @@ class DiffDriveRobot:
             self._odom_stamp = stamp_s
             return
         noisy_trans = trans + self.rng.normal(0.0, a3 * abs(trans) + a4 * abs(rot) + 1e-12)
-        noisy_rot = rot + self.rng.normal(0.0, a1 * abs(rot) + a2 * abs(trans) + 1e-12)
+        noisy_rot = (rot * self.odometry_turn_scale + trans * self.odometry_curvature_bias
+                     + self.rng.normal(0.0, a1 * abs(rot) + a2 * abs(trans) + 1e-12))
         o = self._odom
         mid = o.theta + noisy_rot / 2
         self._odom = Pose(o.x + noisy_trans * math.cos(mid), o.y + noisy_trans * math.sin(mid),

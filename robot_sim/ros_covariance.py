@@ -2,9 +2,10 @@
 model the simulated wheels drift by (RobotParams.odometry_alphas, as DiffDriveRobot.after_step
 applies it), so that /odom says how far its pose may be off instead of claiming certainty.
 
-Pure: plain floats, no ROS. The planar pose is (x, y, yaw); the message's 6×6 matrices put a
-large variance on what a planar robot does not measure (z, roll, pitch), as ros2_control's
-diff_drive_controller does.
+The wheels also err systematically for a whole run (a turn-scale error and a curvature bias,
+fixed per run: DiffDriveRobot's UMBmark-like errors). Those are constants, not noise: they are
+carried as two more state variables (their variances from RobotParams, zero when not given),
+so their heading error, and the position error it integrates into, grow as they really do.
 """
 
 from __future__ import annotations
@@ -22,10 +23,18 @@ MIN_SPEED_VARIANCE = 1e-6
 
 
 class OdometryCovariance:
-    def __init__(self, alphas: tuple[float, float, float, float]) -> None:
+    def __init__(self, alphas: tuple[float, float, float, float], turn_scale_std: float = 0.0,
+                 curvature_bias_std: float = 0.0) -> None:
         self.alphas = alphas
-        self.pose: Matrix3 = [[0.0] * 3 for _ in range(3)]
+        # (x, y, yaw, turn-scale error, curvature bias): the last two are the run's constants
+        self._p: list[list[float]] = [[0.0] * 5 for _ in range(5)]
+        self._p[3][3], self._p[4][4] = turn_scale_std**2, curvature_bias_std**2
         self.speed_variance = (0.0, 0.0)  # (v, omega) of the last step
+
+    @property
+    def pose(self) -> Matrix3:
+        """The 3×3 covariance of (x, y, yaw)."""
+        return [row[:3] for row in self._p[:3]]
 
     def advance(self, trans_m: float, rot_rad: float, yaw_after: float, dt_s: float) -> None:
         """One step of `trans_m` along the heading and `rot_rad` of turn, ending at `yaw_after`."""
@@ -34,13 +43,20 @@ class OdometryCovariance:
         sigma_rot = a1 * abs(rot_rad) + a2 * abs(trans_m)
         mid = yaw_after - rot_rad / 2
         c, s = math.cos(mid), math.sin(mid)
-        # P <- F P F^T + G Q G^T, F the motion's Jacobian in the pose, G in (trans, rot)
-        f = [[1.0, 0.0, -trans_m * s], [0.0, 1.0, trans_m * c], [0.0, 0.0, 1.0]]
-        g = [[c, -trans_m * s / 2], [s, trans_m * c / 2], [0.0, 1.0]]
+        # P <- F P F^T + G Q G^T: F the motion's Jacobian in the state (the turn's error is
+        # rot * turn-scale error + trans * curvature bias, half of it before the step's middle),
+        # G in the step's white (trans, rot) noise
+        f = [[1.0, 0.0, -trans_m * s, -trans_m * s * rot_rad / 2, -trans_m * s * trans_m / 2],
+             [0.0, 1.0, trans_m * c, trans_m * c * rot_rad / 2, trans_m * c * trans_m / 2],
+             [0.0, 0.0, 1.0, rot_rad, trans_m],
+             [0.0, 0.0, 0.0, 1.0, 0.0],
+             [0.0, 0.0, 0.0, 0.0, 1.0]]
+        g = [[c, -trans_m * s / 2], [s, trans_m * c / 2], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]]
         q = (sigma_trans**2, sigma_rot**2)
-        fp = [[sum(f[i][k] * self.pose[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-        self.pose = [[sum(fp[i][k] * f[j][k] for k in range(3)) + g[i][0] * g[j][0] * q[0] + g[i][1] * g[j][1] * q[1]
-                      for j in range(3)] for i in range(3)]
+        n = range(5)
+        fp = [[sum(f[i][k] * self._p[k][j] for k in n) for j in n] for i in n]
+        self._p = [[sum(fp[i][k] * f[j][k] for k in n) + g[i][0] * g[j][0] * q[0] + g[i][1] * g[j][1] * q[1]
+                    for j in n] for i in n]
         if dt_s > 0:
             self.speed_variance = (q[0] / dt_s**2, q[1] / dt_s**2)
 

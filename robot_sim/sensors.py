@@ -33,10 +33,11 @@ def scan(world: SimWorld, pose: Pose, params: ScannerParams, stamp_s: float, rng
 
 
 def illuminance(world: SimWorld, x: float, y: float, headlamp_on: bool, params: CameraParams,
-                distance_m: float = 0.0, bearing_rad: float = 0.0) -> float:
-    """Lux on a point the camera looks at: the ceiling lights, plus the headlamp where its
-    beam reaches (within range, inside its cone ahead)."""
-    lux = world.lighting.lux(x, y)
+                distance_m: float = 0.0, bearing_rad: float = 0.0, facing_rad: float | None = None) -> float:
+    """Lux on a point the camera looks at (on a surface facing `facing_rad`, if given): the
+    ceiling lights, plus the headlamp where its beam reaches (within range, inside its cone
+    ahead)."""
+    lux = world.lighting.lux(x, y, facing_rad)
     if headlamp_on and distance_m <= params.headlamp_range_m and abs(bearing_rad) <= params.headlamp_half_angle_rad:
         lux += params.headlamp_lux
     return lux
@@ -64,7 +65,8 @@ def detect_markers(world: SimWorld, pose: Pose, params: CameraParams, headlamp_o
         mx, my = world.marker_positions[i]
         if blocked(pose.x, pose.y, float(mx), float(my), starts, ends):
             continue
-        lux = illuminance(world, float(mx), float(my), headlamp_on, params, float(distance[i]), float(bearing[i]))
+        lux = illuminance(world, float(mx), float(my), headlamp_on, params, float(distance[i]), float(bearing[i]),
+                          float(world.marker_yaws[i]))
         if lux < params.min_lux:
             continue
         if rng.random() > params.detection_probability:

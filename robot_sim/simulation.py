@@ -54,6 +54,7 @@ class Simulation:
         self.enabled: set[str] = set()
         self.failed: set[str] = set()
         self.collisions: list[Collision] = []
+        self.bumped_at_s = -1.0  # when the bumper last closed on a box
         self.readings = SensorReadings()
         self._shape_names = {id(o.shape): o.id for o in self.world.obstacles.values()}
         for other in (WALL, OBSTACLE):
@@ -165,7 +166,9 @@ class Simulation:
         point = arbiter.contact_point_set.points[0].point_a if arbiter.contact_point_set.points else \
             self.robot.body.position
         # impact speed: the robot's velocity into the contact normal, before it is resolved
-        # (grazing a wall is not a crash; driving into a box is)
+        # (grazing a wall or a box's corner is not a crash; driving into a box is)
         v = self.robot.body.velocity
         impact = abs(v.x * arbiter.normal.x + v.y * arbiter.normal.y)
+        if what != "wall":
+            self.bumped_at_s = self.time_s  # the bumper closed on a box: navigation is told
         self.collisions.append(Collision(self.time_s, impact, what, float(point.x), float(point.y)))

@@ -12,7 +12,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_sim.localization_runner import LOCALIZATIONS, LocalizationRunner, make_localizer
+from robot_sim.frames import wrap_angle
+from robot_sim.localization_runner import (
+    LOCALIZATIONS,
+    START_SPREAD_M,
+    START_SPREAD_RAD,
+    LocalizationRunner,
+    make_localizer,
+)
 from robot_sim.navigation import NavigationStatus, WaypointFollower
 from robot_sim.observations import LaserScan, MarkerObservation, Pose
 from robot_sim.pose_fix import PoseFix
@@ -27,10 +34,11 @@ class RobotSoftware:
         self.navigation = WaypointFollower()
         self._rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
         self.status = NavigationStatus.IDLE
+        self._bumps_seen_s = sim.bumped_at_s  # the bumper events navigation has been told of
         self.components: frozenset[str] = frozenset()
         self.runner: LocalizationRunner | None = None
         self._last_fix: PoseFix | None = None  # of the localization that ran last
-        self.reconfigure(components, speed_mps, sim.robot.pose)
+        self.reconfigure(components, speed_mps, self.initial_pose_guess())
 
     def reconfigure(self, components: frozenset[str], speed_mps: float, pose: Pose | None = None) -> None:
         """Run another configuration. A newly started localization is initialised where the
@@ -55,6 +63,15 @@ class RobotSoftware:
                                                         markers=self.sim.world.markers))
         self.runner.start(pose, odom, self.sim.time_s)
 
+    def initial_pose_guess(self) -> Pose:
+        """Where the robot is told it starts: its true pose with the error the initial pose's
+        covariance stands for (as an operator's or a harness's initial pose has), so that the
+        localization must converge before the robot drives where it believes it does."""
+        true = self.sim.robot.pose
+        dx, dy, dtheta = self._rng.standard_normal(3)
+        return Pose(true.x + START_SPREAD_M * dx, true.y + START_SPREAD_M * dy,
+                    wrap_angle(true.theta + START_SPREAD_RAD * dtheta))
+
     def scan(self) -> LaserScan | None:
         """What /scan carries now, given which components run."""
         readings = self.sim.readings
@@ -78,6 +95,8 @@ class RobotSoftware:
             self.runner.tick(self.sim.time_s, odom, scan=scan, markers=self.markers())
             if self.runner.estimate is not None and not self.runner.estimate.lost:
                 pose = self.runner.pose(odom)
-        v, omega, self.status = self.navigation.control(pose, scan, self.sim.time_s)
+        bumped = self.sim.bumped_at_s > self._bumps_seen_s
+        self._bumps_seen_s = max(self._bumps_seen_s, self.sim.bumped_at_s)
+        v, omega, self.status = self.navigation.control(pose, scan, self.sim.time_s, bumped)
         self.sim.command(v, omega)
         return self.status

@@ -1,4 +1,4 @@
-"""The simulated building: a pymunk space with static walls, pushable low boxes, switchable
+"""The simulated building: a pymunk space with static walls, fixed low boxes, switchable
 lights and ArUco markers, built from a world description map."""
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ class SimObstacle:
     size_m: float
     body: pymunk.Body
     shape: pymunk.Poly
-    friction: tuple[pymunk.Constraint, pymunk.Constraint]
 
 
 class SimWorld:
@@ -56,33 +55,25 @@ class SimWorld:
             self.place_obstacle(obstacle.id, obstacle.position.x, obstacle.position.y, obstacle.size_m)
 
     def place_obstacle(self, obstacle_id: str, x: float, y: float, size_m: float = 0.4) -> None:
-        """Put a low box on the floor; it can be pushed, against floor friction."""
+        """Put a low box on the floor. It stays where it is put (CP3's boxes are fixed 0.4 m
+        cubes): a robot that drives into one stops against it."""
         if obstacle_id in self.obstacles:
             raise ValueError(f"obstacle {obstacle_id!r} already exists")
         if size_m <= 0:
             raise ValueError(f"obstacle size must be positive, got {size_m}")
-        mass = self.params.obstacle_mass_kg
-        body = pymunk.Body(mass, pymunk.moment_for_box(mass, (size_m, size_m)))
+        body = pymunk.Body(body_type=pymunk.Body.STATIC)
         body.position = (x, y)
         shape = pymunk.Poly.create_box(body, (size_m, size_m))
         shape.collision_type = OBSTACLE
         shape.friction = 0.6
-        # Floor friction, the top-down way: joints to the static body that resist motion
-        # with a bounded force and never pull back (max_bias = 0).
-        slide = pymunk.PivotJoint(self.space.static_body, body, (0, 0), (0, 0))
-        spin = pymunk.GearJoint(self.space.static_body, body, 0.0, 1.0)
-        for joint in (slide, spin):
-            joint.max_bias = 0.0
-        slide.max_force = self.params.obstacle_friction_n
-        spin.max_force = self.params.obstacle_friction_n * size_m / 2
-        self.space.add(body, shape, slide, spin)
-        self.obstacles[obstacle_id] = SimObstacle(obstacle_id, size_m, body, shape, (slide, spin))
+        self.space.add(body, shape)
+        self.obstacles[obstacle_id] = SimObstacle(obstacle_id, size_m, body, shape)
 
     def remove_obstacle(self, obstacle_id: str) -> None:
         obstacle = self.obstacles.pop(obstacle_id, None)
         if obstacle is None:
             raise KeyError(f"unknown obstacle {obstacle_id!r}")
-        self.space.remove(obstacle.body, obstacle.shape, *obstacle.friction)
+        self.space.remove(obstacle.body, obstacle.shape)
 
     def obstacle_segments(self) -> tuple[FloatArray, FloatArray]:
         """The edges of every box where it is now (boxes move when pushed)."""

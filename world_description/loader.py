@@ -39,6 +39,8 @@ MAX_TIME_S = 1_000_000.0
 MAX_RADIUS_M = 100.0
 MAX_ANGLE_RAD = 4 * math.pi
 MAX_MARKER_ID = 2**31 - 1
+# CP3's reference data: the lights its test harness switched off at the start of every run.
+CP3_LIGHT_STATE_FILE = "cp3_normalized.json"
 
 
 def load_map(path: str | Path, configurations: Collection[str] | None = None) -> WorldMap:
@@ -47,16 +49,34 @@ def load_map(path: str | Path, configurations: Collection[str] | None = None) ->
     otherwise leave the measurement unused)."""
     path = Path(path)
     data = read_json(path, "map file", MAX_MAP_BYTES, MapError, subject="")
-    return parse_map(data, str(path), configurations)
+    return parse_map(data, str(path), configurations, cp3_lights_off=_cp3_lights_off_beside(path))
 
 
-def parse_map(data: object, source: str, configurations: Collection[str] | None = None) -> WorldMap:
+def _cp3_lights_off_beside(map_path: Path) -> frozenset[str]:
+    """The lights CP3 switches off before every run, when CP3's reference data beside the map
+    lists them (CMU's test harness did so from its own configuration; the map file itself
+    stopped carrying a `status` per light in cp3_base's later versions). Empty when there is
+    no such file: the map's own light states then hold."""
+    listing = map_path.parent / CP3_LIGHT_STATE_FILE
+    if not listing.is_file():
+        return frozenset()
+    data = read_json(listing, "CP3 light state file", MAX_MAP_BYTES, MapError, subject="")
+    off = data.get("default_off_lights", []) if isinstance(data, dict) else []
+    if not isinstance(off, list) or not all(isinstance(light, str) for light in off):
+        raise MapError(f"{listing}: default_off_lights: must be a list of light ids, got {quoted(off)}")
+    return frozenset(off)
+
+
+def parse_map(data: object, source: str, configurations: Collection[str] | None = None,
+              cp3_lights_off: Collection[str] = ()) -> WorldMap:
+    """A map from its JSON value; `cp3_lights_off` are lights a CP3 map starts with off
+    (besides those its own `status` fields say are off)."""
     if not isinstance(data, dict):
         raise MapError(f"{source}: a map must be a JSON object, got {type(data).__name__}")
     if data.get("format") == PROJECT_FORMAT:
         world = _ProjectReader(data, source, configurations).read()
     elif isinstance(data.get("map"), list) and "walls" in data:
-        world = _Cp3Reader(data, source, configurations).read()
+        world = _Cp3Reader(data, source, configurations, frozenset(cp3_lights_off)).read()
     else:
         raise MapError(
             f"{source}: unknown map format: expected \"format\": \"{PROJECT_FORMAT}\" "
@@ -298,7 +318,22 @@ class _ProjectReader(_Reader):
 
 
 class _Cp3Reader(_Reader):
-    """The original CP3 map: statistics per undirected edge, in both directions."""
+    """The original CP3 map: statistics per undirected edge, in both directions. A light starts
+    off when its `status` says "off" (cp3_base's map format, as CP3's map server reads it) or
+    when it is among `lights_off` (the harness's default light state)."""
+
+    def __init__(self, data: Mapping[str, Any], source: str, configurations: Collection[str] | None,
+                 lights_off: frozenset[str] = frozenset()) -> None:
+        super().__init__(data, source, configurations)
+        self.lights_off = lights_off
+
+    def read_cp3_light(self, item: object, field: str) -> Light:
+        light_id = self.text(item, "light-id", field)
+        status = item.get("status", "on") if isinstance(item, dict) else "on"
+        if status not in ("on", "off"):
+            raise self.fail(f"{field}.status", f"must be \"on\" or \"off\", got {quoted(status)}")
+        on = status == "on" and light_id not in self.lights_off
+        return Light(light_id, self.point(item, "coord", field), on)
 
     def read(self) -> WorldMap:
         waypoints: dict[str, Waypoint] = {}
@@ -327,10 +362,8 @@ class _Cp3Reader(_Reader):
             Wall(self.point(w, "p1", f"walls[{i}]"), self.point(w, "p2", f"walls[{i}]"))
             for i, w in enumerate(self.list_field("walls"))
         )
-        lights = tuple(
-            Light(self.text(item, "light-id", f"lights[{i}]"), self.point(item, "coord", f"lights[{i}]"))
-            for i, item in enumerate(self.list_field("lights", required=False))
-        )
+        lights = tuple(self.read_cp3_light(item, f"lights[{i}]")
+                       for i, item in enumerate(self.list_field("lights", required=False)))
         obstacles = tuple(
             Obstacle(f"obstacle{i}", Point(self.number(o, "x", f"worldobstacles[{i}]"),
                                            self.number(o, "y", f"worldobstacles[{i}]")))

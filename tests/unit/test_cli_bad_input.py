@@ -25,7 +25,8 @@ from world_description.resources import default_map_path, shared_cp3_dir
 COADAPT = Path(sys.executable).with_name("coadapt")
 CP3_MAP = shared_cp3_dir() / "cp3_base_cp3.json"
 PLAN = ["plan", "--start", "w28", "--target", "w33", "--paths", "2"]
-TRAVERSE = ["traverse", "--from", "w4", "--to", "w5", "--config", "amcl-lidar-35", "--trials", "1"]
+# a kinect robot, which sees the boxes on w4-w5 and goes round them (a lidar one is stuck against them)
+TRAVERSE = ["traverse", "--from", "w4", "--to", "w5", "--config", "amcl-kinect-35", "--trials", "1"]
 CP3_PLAN = ["--start", "l1", "--target", "l5", "--paths", "2"]
 
 Maker = Callable[[Path], list[str]]

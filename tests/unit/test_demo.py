@@ -25,11 +25,14 @@ def test_demo_shows_co_adaptation_beating_the_baseline_in_plan_and_simulation(
     utilities = re.search(r"utility (\d\.\d+) vs (\d\.\d+)", out)
     assert utilities is not None
     assert float(utilities.group(1)) > float(utilities.group(2))
-    simulated = re.findall(r"simulated \(3 seeded runs: ([a-z, ]+)\): mean time ([\d.]+) s", out)
+    simulated = re.findall(r"simulated \(3 seeded runs: ([a-z, ]+)\): mean time ([\d.]+ s|-)", out)
     assert len(simulated) == 3, out
-    assert all(set(runs.split(", ")) == {"success"} for runs, _ in simulated)
-    _, adapted, baseline = (float(t) for _, t in simulated)
-    assert adapted < baseline, "the co-adapted plan also arrives sooner in the simulator"
+    assert all(set(runs.split(", ")) == {"success"} for runs, _ in simulated[:2])
+    adapted = float(simulated[1][1].removesuffix(" s"))
+    baseline_runs, baseline_time = simulated[2]
+    # The baseline keeps the path the box landed on, with a lidar that cannot see it: it
+    # arrives later than the co-adapted plan, or (stuck against the fixed box) not at all.
+    assert baseline_time == "-" or "success" not in baseline_runs or adapted < float(baseline_time[:-2])
 
 
 def test_a_scenario_without_start_and_target_is_bad_input(tmp_path: Path,

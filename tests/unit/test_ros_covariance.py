@@ -17,7 +17,8 @@ DT = 0.05
 def test_propagated_covariance_matches_the_drift_of_real_odometry() -> None:
     params = RobotParams()
     finals = []
-    covariance = OdometryCovariance(params.odometry_alphas)
+    covariance = OdometryCovariance(params.odometry_alphas, params.odometry_turn_scale_std,
+                                    params.odometry_curvature_bias_std)
     for seed in range(300):
         space = pymunk.Space()
         robot = DiffDriveRobot(space, params, Pose(0.0, 0.0, 0.0), np.random.default_rng(seed))

@@ -171,7 +171,9 @@ def test_acceleration_is_limited() -> None:
     sim = Simulation(corridor(), Pose(0.0, 0.0, 0.0))
     sim.command(0.68, 0.0)
     sim.step()
-    assert sim.robot.speed <= sim.params.robot.max_linear_accel * sim.params.dt_s + 1e-6
+    # the setpoint ramps within the limit; the ground speed is off by the wheels' radius error
+    limit = sim.params.robot.max_linear_accel * sim.params.dt_s * sim.robot.ground_speed_scale
+    assert sim.robot.speed <= limit + 1e-6
 
 
 def test_boxes_can_be_placed_and_removed_at_run_time() -> None:

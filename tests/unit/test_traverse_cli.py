@@ -22,7 +22,8 @@ def test_traverse_reports_trials_and_summary(capsys: pytest.CaptureFixture[str],
     assert summary["trials"] == 2
     assert summary["collision_rate"] == 1.0  # three boxes on w4-w5, and a lidar cannot see them
     outcomes = [t["outcome"] for t in report["trials"]]
-    assert outcomes == ["success", "success"]  # it bumps the boxes, harmfully, but pushes through
+    # it bumps the fixed boxes, harmfully, and stays stuck against one until move_base gives up
+    assert outcomes == ["aborted", "aborted"]
     assert summary["success_rate"] == outcomes.count("success") / len(outcomes)
     assert summary["mean_energy_mwh"] > 0
     assert png.read_bytes()[:4] == b"\x89PNG"
