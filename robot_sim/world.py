@@ -3,6 +3,8 @@ lights and ArUco markers, built from a world description map."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 from dataclasses import dataclass
 
@@ -45,7 +47,10 @@ class SimWorld:
             [[w.start.x, w.start.y] for w in world_map.walls], dtype=np.float64).reshape(-1, 2)
         self.wall_ends: FloatArray = np.array(
             [[w.end.x, w.end.y] for w in world_map.walls], dtype=np.float64).reshape(-1, 2)
-        self.lighting = Lighting(world_map.lights, params.lighting)
+        lighting = params.lighting
+        if world_map.light_reach_m is not None:  # the map's own lamps
+            lighting = dataclasses.replace(lighting, reach_m=world_map.light_reach_m)
+        self.lighting = Lighting(world_map.lights, lighting)
         self.markers = world_map.markers or markers_along_walls(world_map, params.marker_spacing_m)
         self.marker_positions: FloatArray = np.array(
             [[m.position.x, m.position.y] for m in self.markers], dtype=np.float64).reshape(-1, 2)

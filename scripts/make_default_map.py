@@ -42,6 +42,9 @@ WIDTH_M, HEIGHT_M = 68.0, 40.0  # the building envelope, south-west corner at th
 CELL_M = 0.25  # raster used to outline corridors and rooms; all design coordinates are multiples
 CORRIDOR_HALF_WIDTH_M = 1.0
 LIGHT_RADIUS_M = 2.0  # the loader's rule: a light serves the edges within this distance
+# the simulator's: a lamp lights the floor within this distance (the building's corridor lamps;
+# CP3's Gazebo lights reach 7 m, which would light this building's dark corridors from their ends)
+LIGHT_REACH_M = 3.2
 OBSTACLE_RADIUS_M = 1.0  # the loader's rule: a box is on the edges within this distance
 LIGHT_SPACING_M = 4.5
 MARKER_SPACING_M = 2.0
@@ -579,6 +582,7 @@ def build_map() -> dict[str, object]:
         "version": 1,
         "name": "default-building",
         "light_radius_m": LIGHT_RADIUS_M,
+        "light_reach_m": LIGHT_REACH_M,
         "obstacle_radius_m": OBSTACLE_RADIUS_M,
         "waypoints": [{"id": w[name], "x": r3(x), "y": r3(y)} for name, (x, y) in pos.items()],
         "edges": [{"from": w[a], "to": w[b]} for a, b in building.edges],

@@ -175,6 +175,7 @@ class _ProjectReader(_Reader):
             statistics=self.read_statistics(waypoints, edge_keys),
             dark_edges=self.read_dark_edges(waypoints, edge_keys),
             light_radius_m=self.positive("light_radius_m", 2.0),
+            light_reach_m=self.positive("light_reach_m", 0.0) if "light_reach_m" in self.data else None,
             obstacle_radius_m=self.positive("obstacle_radius_m", 1.0),
         )
 

@@ -101,6 +101,9 @@ class WorldMap:
     # Edges the map itself declares dark (beyond what the lights say).
     dark_edges: frozenset[frozenset[str]] = frozenset()
     light_radius_m: float = 2.0
+    # How far a light that is on lights the floor, for the simulator; None: its default (CP3's
+    # Gazebo lights, 7 m). A map of lower or weaker lamps says so.
+    light_reach_m: float | None = None
     obstacle_radius_m: float = 1.0
 
     @cached_property

@@ -30,6 +30,7 @@ def project_map(world: WorldMap) -> dict[str, Any]:
         "name": world.name,
         "_description": f"{world.name} in the coadapt-map format, with statistics measured by coadapt calibrate",
         "light_radius_m": world.light_radius_m,
+        **({"light_reach_m": world.light_reach_m} if world.light_reach_m is not None else {}),
         "obstacle_radius_m": world.obstacle_radius_m,
         "waypoints": [{"id": w.id, "x": w.position.x, "y": w.position.y} for w in world.waypoints.values()],
         "edges": [{"from": e.a, "to": e.b, "distance_m": e.distance_m} for e in world.edges],

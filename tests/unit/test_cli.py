@@ -68,9 +68,11 @@ def test_plan_from_a_scenario_file(capsys: pytest.CaptureFixture[str]) -> None:
     assert code == 0
     assert data["start_configuration"] == "amcl-kinect-68"
     assert "kinect" not in data["configuration"]
+    # keeping the path, no configuration without the kinect gets past the fixed boxes of w4-w5
     code, arch = run_json(capsys, "plan", "--scenario", str(scenario), "--mode", "arch-only")
-    assert arch["path"] == json.loads(scenario.read_text())["current_path"]
-    assert data["utility"] > arch["utility"]
+    assert (code, arch["status"]) == (1, "no_solution")
+    assert "some edge of each can be taken by no legal configuration" in arch["reason"]
+    assert [c["path"] for c in arch["candidates"]] == [json.loads(scenario.read_text())["current_path"]]
 
 
 def test_human_readable_plan(capsys: pytest.CaptureFixture[str]) -> None:

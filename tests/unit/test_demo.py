@@ -22,12 +22,17 @@ def test_demo_shows_co_adaptation_beating_the_baseline_in_plan_and_simulation(
         capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["plan-demo"]) == 0
     out = capsys.readouterr().out
+    simulated = re.findall(r"simulated \(3 seeded runs: ([a-z, ]+)\): mean time ([\d.]+ s|-)", out)
+    # before the perturbation, and co-adapted: both plans arrive in every run
+    assert len(simulated) >= 2 and all(set(runs.split(", ")) == {"success"} for runs, _ in simulated[:2]), out
+    baseline = out[out.index("architecture-only baseline"):]
+    if "\n  no plan: " in baseline:  # keeping the path, nothing gets past the fixed boxes without the kinect
+        assert len(simulated) == 2
+        return
     utilities = re.search(r"utility (\d\.\d+) vs (\d\.\d+)", out)
     assert utilities is not None
     assert float(utilities.group(1)) > float(utilities.group(2))
-    simulated = re.findall(r"simulated \(3 seeded runs: ([a-z, ]+)\): mean time ([\d.]+ s|-)", out)
     assert len(simulated) == 3, out
-    assert all(set(runs.split(", ")) == {"success"} for runs, _ in simulated[:2])
     adapted = float(simulated[1][1].removesuffix(" s"))
     baseline_runs, baseline_time = simulated[2]
     # The baseline keeps the path the box landed on, with a lidar that cannot see it: it

@@ -460,42 +460,38 @@ def test_an_unknown_mode_is_refused(planner: Planner, style: ArchitecturalStyle,
         make_mission(planner, style, world, mode="sometimes")
 
 
-@pytest.fixture
-def safe_mission(planner: Planner, style: ArchitecturalStyle, world: WorldMap) -> Mission:
-    """The mission for safety: it avoids the boxes of w4-w5 by the north corridor, w8-w11."""
-    return make_mission(planner, style, world, preference="favor-safety")
-
-
-def test_a_new_path_leaving_by_another_edge_first_drives_back_to_its_start(safe_mission: Mission,
+def test_a_new_path_leaving_by_another_edge_first_drives_back_to_its_start(mission: Mission,
                                                                           world: WorldMap) -> None:
-    mission = safe_mission
+    """The mission sets off along the south corridor, w8-w1; the kinect dies past w8, and the
+    lidar that replaces it cannot pass the fixed boxes of w4-w5 (the shipped statistics), so
+    the new path leaves w8 by the north corridor: back to w8 first, facing w11."""
     mission.start()
-    assert mission.control.status().path[:3] == (START, "w8", "w11")
-    mission.drive_to("w8")  # and on towards w11
+    assert mission.control.status().path[:3] == (START, "w8", "w1")
+    mission.drive_to("w8")  # and on towards w1
     mission.control.on_observation(Observation("component", "/kinect", "offline", stamp_s=3.0))
     request = mission.control.assess()
     assert isinstance(request[0], RequestPlan)
-    detour = ("w8", "w1", "w2", "w3", "w4", "w5", "w6", "w26")
-    got = answer(mission.planner, PlanQuery("w8", TARGET, CONFIG, mode="arch-only", offline=("kinect",),
-                                            current_path=detour))
+    got = answer(mission.planner, PlanQuery("w8", TARGET, CONFIG, offline=("kinect",)))
+    assert got.path[:2] == ("w8", "w11")
     commands = mission.control.on_plan(got)
     goal = next(c for c in commands if isinstance(c, SendGoal))
     first, *rest = goal.instructions
-    w8, w1 = world.waypoints["w8"].position, world.waypoints["w1"].position
+    w8, w11 = world.waypoints["w8"].position, world.waypoints["w11"].position
     assert (first.id, first.action, first.waypoint, first.next) == (1, "MoveAbsH", "w8", 2)
     assert [float(a) for a in first.args[:4]] == pytest.approx(
-        [w8.x, w8.y, 0.68, math.atan2(w1.y - w8.y, w1.x - w8.x)])
+        [w8.x, w8.y, 0.68, math.atan2(w11.y - w8.y, w11.x - w8.x)])
     assert [(i.id, i.action, i.args, i.next) for i in rest] == [
         (i.id + 1, i.action, i.args, i.next + 1 if i.next else 0) for i in got.instructions]
-    assert mission.control.status().path == detour
+    assert mission.control.status().path == got.path
 
 
-def test_a_new_path_on_the_same_edge_goes_straight_on(safe_mission: Mission) -> None:
-    mission = safe_mission
+def test_a_new_path_on_the_same_edge_goes_straight_on(mission: Mission) -> None:
+    """Localization lost past w8: the new plan keeps the south corridor, so the robot drives on
+    to w1 rather than back to w8."""
     mission.start()
     mission.drive_to("w8")
-    mission.observe(Observation("component", "/kinect", "offline", stamp_s=3.0))
-    assert mission.events[-1].new_path[:2] == ("w8", "w11")
+    mission.observe(Observation("localization", "amcl", "lost", 9.0, stamp_s=3.0))
+    assert mission.events[-1].new_path[:2] == ("w8", "w1")
     assert "w8" not in [i.waypoint for i in mission.goal.instructions]
 
 
