@@ -55,12 +55,14 @@ def test_the_planner_node_answers_over_dds(ros: RosTest, spinner: Spinner, rclpy
                                                       dark_edges=[Edge(a="w1", b="w26")]))
     assert bad_edge.status == "bad_request" and "w26" in bad_edge.message
 
-    started = time.monotonic()  # still up, and warm: an arch-only re-plan from where it stands
+    # still up, and warm: an arch-only re-plan from where it stands, amcl lost (the kinect stays,
+    # which the route's fixed boxes need)
+    started = time.monotonic()
     again = call(node, client, PlanMission.Request(start="w8", target="w26", configuration="amcl-kinect-35",
-                                                   mode="arch-only", offline=["kinect"], battery_mwh=math.nan,
+                                                   mode="arch-only", offline=["amcl"], battery_mwh=math.nan,
                                                    current_path=list(expected.path[1:])))
     assert again.status == "ok", again.message
-    assert "kinect" not in again.configuration and list(again.path) == list(expected.path[1:])
+    assert "amcl" not in again.configuration and list(again.path) == list(expected.path[1:])
     assert time.monotonic() - started < TIMEOUT_S
     assert child.alive()
 
