@@ -4,7 +4,6 @@ lights and ArUco markers, built from a world description map."""
 from __future__ import annotations
 
 import dataclasses
-
 import math
 from dataclasses import dataclass
 
