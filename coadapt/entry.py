@@ -30,11 +30,15 @@ def restore_ros_bootstrap() -> None:
         os.environ.pop(BOOTSTRAP_DONE, None)
 
 
+def _is_plan() -> bool:
+    return sys.argv[1:2] == ["plan"]
+
+
 def main() -> int:
     restore_ros_bootstrap()
     helper = None
     try:
-        if sys.argv[1:2] == ["plan"]:  # one plan: Storm's import overlaps the rest (storm_helper)
+        if _is_plan():  # one plan: Storm's import overlaps the rest (storm_helper)
             from adaptation_manager.planning.background import use_helper
             from adaptation_manager.planning.storm_helper import StormHelper
             helper = StormHelper.start(preload=("adaptation_manager.planning.reconfiguration",))
@@ -54,7 +58,7 @@ def run() -> NoReturn:
     writing and leaves no process behind: its helper ends when the pipes close) an exit
     without the interpreter's teardown once stdout and stderr are flushed."""
     status = main()
-    if sys.argv[1:2] == ["plan"]:
+    if _is_plan():
         for stream in (sys.stdout, sys.stderr):
             with contextlib.suppress(OSError, ValueError):  # a reader that went away: main said so
                 stream.flush()

@@ -127,21 +127,23 @@ class WorldMap:
     def _obstacles_by_edge(self) -> dict[frozenset[str], tuple[Obstacle, ...]]:
         return {}
 
-    def _near(self, edge: Edge, things: tuple[_Placed, ...], radius: float) -> tuple[_Placed, ...]:
+    def _near(self, found: dict[frozenset[str], tuple[_Placed, ...]], edge: Edge, things: tuple[_Placed, ...],
+              radius: float) -> tuple[_Placed, ...]:
+        """The `things` within `radius` of the edge's segment, remembered in `found` per edge."""
+        if edge.key in found:
+            return found[edge.key]
         p, q = self.waypoints[edge.a].position, self.waypoints[edge.b].position
         # a bounding-box test first: most lights of a building are far from any one corridor
         low_x, high_x = min(p.x, q.x) - radius, max(p.x, q.x) + radius
         low_y, high_y = min(p.y, q.y) - radius, max(p.y, q.y) + radius
-        return tuple(t for t in things
-                     if low_x <= t.position.x <= high_x and low_y <= t.position.y <= high_y
-                     and point_segment_distance(t.position, p, q) <= radius)
+        near = found[edge.key] = tuple(t for t in things
+                                       if low_x <= t.position.x <= high_x and low_y <= t.position.y <= high_y
+                                       and point_segment_distance(t.position, p, q) <= radius)
+        return near
 
     def lights_near(self, edge: Edge) -> tuple[Light, ...]:
         """Lights within `light_radius_m` of the corridor (the CP3 map server's rule)."""
-        near = self._lights_by_edge.get(edge.key)
-        if near is None:
-            near = self._lights_by_edge[edge.key] = self._near(edge, self.lights, self.light_radius_m)
-        return near
+        return self._near(self._lights_by_edge, edge, self.lights, self.light_radius_m)
 
     def is_dark(self, edge: Edge, lights_off: frozenset[str] = frozenset()) -> bool:
         """Dark when declared so, or when it has lights and every one of them is off."""
@@ -154,10 +156,7 @@ class WorldMap:
 
     def obstacles_on(self, edge: Edge) -> tuple[Obstacle, ...]:
         """Obstacles within `obstacle_radius_m` of the corridor's centre line."""
-        near = self._obstacles_by_edge.get(edge.key)
-        if near is None:
-            near = self._obstacles_by_edge[edge.key] = self._near(edge, self.obstacles, self.obstacle_radius_m)
-        return near
+        return self._near(self._obstacles_by_edge, edge, self.obstacles, self.obstacle_radius_m)
 
 
 def point_segment_distance(point: Point, start: Point, end: Point) -> float:

@@ -9,6 +9,7 @@ result is first asked for, so callers need not know which it was.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from typing import Any, Generic, Protocol, TypeVar
 
@@ -51,20 +52,21 @@ def use_helper(helper: Helper | None) -> None:
 
 def in_background(function: Callable[..., Result], *args: Any) -> Pending[Result]:
     """`function(*args)`: in the helper when one is in use (here instead if it is lost)."""
+    here = functools.partial(function, *args)
     helper = _helper
     if helper is None:
-        return Pending(lambda: function(*args))
+        return Pending(here)
     try:
         ticket = helper.submit(function, args)
     except HelperLost:
         use_helper(None)
-        return Pending(lambda: function(*args))
+        return Pending(here)
 
     def collect() -> Result:
         try:
             value: Result = helper.result(ticket)
         except HelperLost:  # killed from outside, say: this process does the work from now on
             use_helper(None)
-            return function(*args)
+            return here()
         return value
     return Pending(collect)

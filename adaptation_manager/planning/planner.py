@@ -20,7 +20,6 @@ from adaptation_manager.errors import InvalidInputError, ModelCheckingError
 from adaptation_manager.execution.instruction_graph import build_instruction_graph
 from adaptation_manager.knowledge.architecture import (
     ArchitecturalStyle,
-    ArchitectureModel,
     Configuration,
     find_configuration,
     load_style,
@@ -55,7 +54,7 @@ from adaptation_manager.planning.plan import MODES, Candidate, Plan, Prediction,
 from adaptation_manager.planning.reconfiguration import (
     Primitive,
     ReconfigurationPlans,
-    plan_reconfigurations,
+    plan_reconfigurations_from,
 )
 from adaptation_manager.planning.route_plans import RoutePlan, evaluate_plan, route_mdp, route_plans
 from adaptation_manager.planning.storm import SparseMdp
@@ -119,9 +118,8 @@ def reconfigurations_ahead(style: ArchitecturalStyle, power: PowerModel, configu
     targets = synthesize(style, offline_set)
     if not targets:
         return {}
-    status = ArchitectureModel.running(style, current, offline_set).status
-    return {(current.id, offline_set): in_background(plan_reconfigurations, style, power, status,
-                                                     current.speed_mps, targets)}
+    return {(current.id, offline_set): in_background(plan_reconfigurations_from, style, power, current,
+                                                     offline_set, targets)}
 
 
 @dataclass(frozen=True)
@@ -200,9 +198,8 @@ class Planner:
             if early is not None:  # the stage's time is then only the wait for it
                 found = early.result()
             else:
-                architecture = ArchitectureModel.running(self.style, current, offline)
-                found = plan_reconfigurations(self.style, self.power, architecture.status, current.speed_mps,
-                                              self.legal_configurations(offline))
+                found = plan_reconfigurations_from(self.style, self.power, current, offline,
+                                                   self.legal_configurations(offline))
             self._reconfigurations[key] = found
         return found
 

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 from adaptation_manager.knowledge.architecture import (
     ArchitecturalStyle,
+    ArchitectureModel,
     ComponentStatus,
     Configuration,
 )
@@ -161,6 +162,14 @@ def plan_reconfigurations(style: ArchitecturalStyle, power: PowerModel,
     # pickle (they are planned in a helper process, see background)
     render = functools.partial(_render, style, power, dict(status), speed_mps, list(targets))
     return ReconfigurationPlans(plans, render, _properties(targets), values, model.mdp.states)
+
+
+def plan_reconfigurations_from(style: ArchitecturalStyle, power: PowerModel, current: Configuration,
+                               offline: frozenset[str], targets: Sequence[Configuration]) -> ReconfigurationPlans:
+    """`plan_reconfigurations` from `current` running with `offline` components (the planner's
+    cache fills through it, here or in a helper process)."""
+    status = ArchitectureModel.running(style, current, offline).status
+    return plan_reconfigurations(style, power, status, current.speed_mps, targets)
 
 
 def _render(style: ArchitecturalStyle, power: PowerModel, status: Mapping[str, ComponentStatus],

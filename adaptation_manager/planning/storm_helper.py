@@ -15,16 +15,13 @@ from __future__ import annotations
 import contextlib
 import os
 import pickle
-import signal
 import struct
-import sys
 from collections.abc import Callable
 from typing import Any
 
 from adaptation_manager.planning.background import HelperLost
 
 _LENGTH = struct.Struct("!Q")
-_PR_SET_PDEATHSIG = 1
 
 
 class StormHelper:
@@ -103,8 +100,8 @@ class StormHelper:
 
 def _serve(requests: int, replies: int, preload: tuple[str, ...]) -> int:
     """The helper's loop: import Storm and `preload`, then answer until the request pipe closes."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _die_with_parent()
+    from adaptation_manager.planning.budget import worker_init
+    worker_init()  # as a Storm worker: Ctrl-C is the command's, and it dies with the command
     devnull = os.open(os.devnull, os.O_RDWR)
     for fd in (0, 1, 2):  # a caller reading the command's output must not wait for the helper
         os.dup2(devnull, fd)
@@ -129,15 +126,6 @@ def _serve(requests: int, replies: int, preload: tuple[str, ...]) -> int:
         except Exception as exc:  # the command raises it
             reply = (False, exc)
         _send(replies, reply)
-
-
-def _die_with_parent() -> None:
-    if not sys.platform.startswith("linux"):
-        return
-    import ctypes
-    ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
-    if os.getppid() == 1:  # the command died before prctl took effect
-        os._exit(1)
 
 
 def _send(fd: int, value: object) -> None:
