@@ -30,6 +30,7 @@ from evaluation.machine import cpu_model
 from evaluation.progress_bar import ProgressBar
 from world_description import MapError, WorldMap, load_map
 from world_description.input_files import MAX_MAP_BYTES, read_json
+from world_description.loader import files_read_for
 from world_description.output_files import check_output_dir, check_output_file, write_atomically
 from world_description.resources import default_map_path, shared_cp3_dir
 
@@ -53,10 +54,21 @@ class Calibration:
     report_dir: Path | None
 
 
+def _map_digest(map_path: Path) -> str:
+    """The map's digest for the progress file; a CP3 map's also covers the light state read
+    beside it (a cell measured with other lights off must not be resumed into this run)."""
+    files = files_read_for(map_path)
+    if len(files) == 1:
+        return hashlib.sha256(map_path.read_bytes()).hexdigest()  # as before: old progress files resume
+    digest = hashlib.sha256()
+    for path in files:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
 def run_calibrate(args: argparse.Namespace) -> int:
     calib = _check(args)
-    header = make_header(hashlib.sha256(calib.map_path.read_bytes()).hexdigest(), args.trials, args.seed,
-                         simulator_fingerprint())
+    header = make_header(_map_digest(calib.map_path), args.trials, args.seed, simulator_fingerprint())
     writer, finished = open_progress(progress_path(args.out), header, args.resume)
     by_id = {c.id: c for c in calib.configurations}
     todo = [CellJob(cell, by_id[cell.configuration].components, by_id[cell.configuration].speed_mps,

@@ -52,6 +52,14 @@ def load_map(path: str | Path, configurations: Collection[str] | None = None) ->
     return parse_map(data, str(path), configurations, cp3_lights_off=_cp3_lights_off_beside(path))
 
 
+def files_read_for(map_path: str | Path) -> tuple[Path, ...]:
+    """Every file `load_map` reads for this map: the map, and CP3's light state beside it when
+    present. What was measured on a map depends on all of them."""
+    path = Path(map_path)
+    beside = path.parent / CP3_LIGHT_STATE_FILE
+    return (path, beside) if beside.is_file() else (path,)
+
+
 def _cp3_lights_off_beside(map_path: Path) -> frozenset[str]:
     """The lights CP3 switches off before every run, when CP3's reference data beside the map
     lists them (CMU's test harness did so from its own configuration; the map file itself

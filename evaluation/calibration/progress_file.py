@@ -102,7 +102,7 @@ def read_progress(path: Path, header: dict[str, Any]) -> tuple[dict[Cell, CellRe
         raise ProgressFileError(f"--resume: {path} is not a calibration progress file")
     for key in ("version", "map_sha256", "simulator_sha256", "trials", "seed"):
         if found.get(key) != header[key]:
-            what = {"map_sha256": "the map file's contents", "simulator_sha256": "simulator code"}.get(key, key)
+            what = {"map_sha256": "contents of the map's files", "simulator_sha256": "simulator code"}.get(key, key)
             raise ProgressFileError(f"--resume: {path} was started with different {what} "
                                     f"({found.get(key)!r}, now {header[key]!r}); remove it to start again")
     finished: dict[Cell, CellResult] = {}

@@ -3,6 +3,7 @@ line discarded on --resume, and the cells it holds not measured again."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 
@@ -51,7 +52,7 @@ def test_a_progress_file_of_another_calibration_is_refused(tmp_path: Path) -> No
         open_progress(path, HEADER, resume=False)
     with pytest.raises(ProgressFileError, match="different trials"):
         open_progress(path, make_header("0" * 64, 3, 7), resume=True)
-    with pytest.raises(ProgressFileError, match="different the map file's contents"):
+    with pytest.raises(ProgressFileError, match="different contents of the map's files"):
         open_progress(path, make_header("1" * 64, 2, 7), resume=True)
     with pytest.raises(ProgressFileError, match="different simulator code"):
         open_progress(path, make_header("0" * 64, 2, 7, simulator_fingerprint()), resume=True)
@@ -70,8 +71,6 @@ def test_calibrate_resume_keeps_the_recorded_cells_and_measures_the_rest(
     first = {s["configuration"]: s for s in json.loads(out.read_text())["statistics"]}
     capsys.readouterr()
     # an interrupted run of the same calibration: one cell recorded, the next torn mid-write
-    import hashlib
-
     from world_description.resources import default_map_path
     header = make_header(hashlib.sha256(default_map_path().read_bytes()).hexdigest(), 2, 7, simulator_fingerprint())
     recorded = CellResult(Cell("w8", "w28", "amcl-lidar-68"),
@@ -127,3 +126,20 @@ def test_the_progress_bar_shows_rate_and_time_left_in_place_or_as_plain_lines() 
     assert "\n" not in terminal.text[:-1] and terminal.text.endswith("15/20 cells (75%), 5.0 cells/min, 1m00s left, "
                                                                     "1m00s elapsed\n")
     assert terminal.text.startswith("\r\033[K")
+
+
+def test_the_map_digest_covers_cp3s_light_state_beside_the_map(tmp_path: Path) -> None:
+    """Cells measured with other lights off by default must not resume into this run: the
+    digest changes with the light state file the loader reads beside a CP3 map."""
+    from coadapt.calibrate_command import _map_digest
+    from world_description.loader import CP3_LIGHT_STATE_FILE, files_read_for
+
+    map_path = tmp_path / "cp3.json"
+    map_path.write_text('{"map": [], "walls": []}')
+    alone = _map_digest(map_path)
+    assert alone == hashlib.sha256(map_path.read_bytes()).hexdigest()  # a map alone: as it always was
+    (tmp_path / CP3_LIGHT_STATE_FILE).write_text('{"default_off_lights": ["light2"]}')
+    assert files_read_for(map_path) == (map_path, tmp_path / CP3_LIGHT_STATE_FILE)
+    with_lights = _map_digest(map_path)
+    (tmp_path / CP3_LIGHT_STATE_FILE).write_text('{"default_off_lights": ["light3"]}')
+    assert len({alone, with_lights, _map_digest(map_path)}) == 3
