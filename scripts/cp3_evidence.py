@@ -24,8 +24,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ours", type=Path, help="a map written by `coadapt calibrate --out` on CP3's map")
     args = parser.parse_args(argv)
     if not args.map.is_file():
-        print(f"cp3_evidence: {args.map}: no such file (CP3's reference data is not beside this checkout; "
-              "pass --map)", file=sys.stderr)
+        why = "not a file" if args.map.exists() else \
+            "no such file (CP3's reference data is not beside this checkout; pass --map)"
+        print(f"cp3_evidence: {args.map}: {why}", file=sys.stderr)
         return 2
     try:
         world = load_map(args.map)
@@ -33,6 +34,9 @@ def main(argv: list[str] | None = None) -> int:
     except MapError as error:
         print(f"cp3_evidence: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("cp3_evidence: interrupted", file=sys.stderr)
+        return 130
     if not world.statistics:
         print(f"cp3_evidence: {args.map}: the map holds no measured statistics", file=sys.stderr)
         return 2

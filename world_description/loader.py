@@ -56,8 +56,13 @@ def files_read_for(map_path: str | Path) -> tuple[Path, ...]:
     """Every file `load_map` reads for this map: the map, and CP3's light state beside it when
     present. What was measured on a map depends on all of them."""
     path = Path(map_path)
-    beside = path.parent / CP3_LIGHT_STATE_FILE
-    return (path, beside) if beside.is_file() else (path,)
+    beside = _light_state_beside(path)
+    return (path,) if beside is None else (path, beside)
+
+
+def _light_state_beside(map_path: Path) -> Path | None:
+    listing = map_path.parent / CP3_LIGHT_STATE_FILE
+    return listing if listing.is_file() else None
 
 
 def _cp3_lights_off_beside(map_path: Path) -> frozenset[str]:
@@ -65,8 +70,8 @@ def _cp3_lights_off_beside(map_path: Path) -> frozenset[str]:
     lists them (CMU's test harness did so from its own configuration; the map file itself
     stopped carrying a `status` per light in cp3_base's later versions). Empty when there is
     no such file: the map's own light states then hold."""
-    listing = map_path.parent / CP3_LIGHT_STATE_FILE
-    if not listing.is_file():
+    listing = _light_state_beside(map_path)
+    if listing is None:
         return frozenset()
     data = read_json(listing, "CP3 light state file", MAX_MAP_BYTES, MapError, subject="")
     off = data.get("default_off_lights", []) if isinstance(data, dict) else []

@@ -15,9 +15,8 @@ import statistics
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from evaluation.calibration.comparison import CellKey
 from world_description.model import EdgeStatistics, WorldMap
-
-CellKey = tuple[frozenset[str], str]
 
 
 @dataclass(frozen=True)
@@ -96,13 +95,13 @@ def median_spreads(ours: Mapping[CellKey, EdgeStatistics],
 
 def report(world: WorldMap, ours: Mapping[CellKey, EdgeStatistics] | None, speed: str = "35") -> str:
     """The three findings as text tables."""
-    blind = [f"amcl-lidar-{speed}", f"mrpt-lidar-{speed}", f"aruco-camera-headlamp-{speed}",
+    shown = [f"amcl-lidar-{speed}", f"mrpt-lidar-{speed}", f"aruco-camera-headlamp-{speed}",
              f"aruco-camera-{speed}", f"amcl-kinect-{speed}"]
     lines = [f"Boxes near an edge's line, and CMU's hit rate at 0.{speed} m/s:", "",
-             "| edge | box offsets (m) | " + " | ".join(blind) + " |",
-             "|---|---|" + "---:|" * len(blind)]
-    for boxed in boxed_edges(world, blind):
-        rates = " | ".join(f"{boxed.hit_rates[c]:.2f}" if c in boxed.hit_rates else "–" for c in blind)
+             "| edge | box offsets (m) | " + " | ".join(shown) + " |",
+             "|---|---|" + "---:|" * len(shown)]
+    for boxed in boxed_edges(world, shown):
+        rates = " | ".join(f"{boxed.hit_rates[c]:.2f}" if c in boxed.hit_rates else "–" for c in shown)
         lines.append(f"| {boxed.a}–{boxed.b} | {', '.join(f'{o:.2f}' for o in boxed.offsets_m)} | {rates} |")
     delay = camera_delay(world, f"aruco-camera-{speed}", f"amcl-lidar-{speed}", (f"aruco-camera-headlamp-{speed}",))
     if delay is not None:
